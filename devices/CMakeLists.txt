@@ -24,6 +24,8 @@ add_library(skinlaser_devices
   src/ur_primary_client.cpp
   src/ur_dashboard_client.cpp
   src/ur_control_script.cpp
+  src/ur_robot.cpp
+  src/ur_robot_commands.cpp
 )
 add_library(skinlaser::devices ALIAS skinlaser_devices)
 target_link_libraries(skinlaser_devices PRIVATE nlohmann_json::nlohmann_json)

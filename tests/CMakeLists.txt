@@ -104,3 +104,14 @@ endif()
 laser_add_test(ur_primary_dashboard_test
   SOURCES integration/ur_primary_dashboard_test.cpp integration/script_stream_test.cpp
   LIBS skinlaser::simcell LABELS integration)
+laser_add_test(ur_robot_sim_test
+  SOURCES integration/ur_robot_sim_test.cpp
+  LIBS skinlaser::devices nlohmann_json::nlohmann_json LABELS integration)
+add_dependencies(ur_robot_sim_test skinlaser)
+if(LASER_BUILD_BENCHMARKS)
+  add_executable(path_following_bench bench/path_following_bench.cpp)
+  target_link_libraries(path_following_bench PRIVATE skinlaser::simcell skinlaser::devices benchmark::benchmark
+    skinlaser::options)
+  target_include_directories(path_following_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  add_dependencies(path_following_bench skinlaser_assets)
+endif()

@@ -12,6 +12,8 @@ const char* toString(ErrorCode code) {
     case ErrorCode::Unreachable: return "unreachable";
     case ErrorCode::Degenerate: return "degenerate input";
     case ErrorCode::Unsupported: return "unsupported";
+    case ErrorCode::Timeout: return "timeout";
+    case ErrorCode::DeviceFault: return "device fault";
   }
   return "error";
 }

@@ -95,6 +95,8 @@ class RtdeSession {
   End flushOutbox();
   void startStreaming();
   End streamTick(std::chrono::steady_clock::time_point now);
+  /// Encodes and sends one data package of the output recipe from `snap`.
+  End sendSnapshot(const RobotSnapshot& snap);
 
   RtdeServer::Impl& m_server;
   devices::TcpSocket m_socket;

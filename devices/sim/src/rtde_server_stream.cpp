@@ -4,8 +4,10 @@
 // absolute deadlines on the steady clock, extrapolated from an anchor (a cycle number and the time it
 // was first seen): no drift, however long each send takes. The deadline aims a little before the
 // expected cycle; if the robot is not there yet the thread polls in steps of period/8 and re-anchors on
-// the cycle it sees arrive, which keeps the phase locked to the robot's stepping. A cycle missed (this
-// thread was late) is skipped, as a busy controller skips output packages.
+// the cycle it sees arrive, which keeps the phase locked to the robot's stepping. When this thread was
+// late (descheduled on a loaded host) it catches up from the robot's recent end-of-cycle snapshots, so
+// every package of the grid goes out with its own cycle's data; only a delay beyond SimRobot::kRecentCycles
+// skips packages, as a busy controller would.
 #include "rtde_server_impl.hpp"
 
 namespace skinlaser::sim {
@@ -38,7 +40,15 @@ RtdeSession::End RtdeSession::streamTick(Clock::time_point now) {
     m_deadline = now + (now - m_behindSince > 2 * period ? period : period / 8);
     return End::None;
   }
-  if (snap.seq > m_target) {  // this thread was late: aim at the next cycle on the grid
+  if (snap.seq > m_target) {  // this thread was late
+    if (const std::optional<RobotSnapshot> past = m_server.robot.snapshotOfCycle(m_target)) {
+      if (End e = sendSnapshot(*past); e != End::None) return e;
+      m_target += n;
+      m_behind = false;
+      m_deadline = now;  // at once: the next package is due (or overdue) too
+      return End::None;
+    }
+    // Too far behind: aim at the next cycle on the grid.
     m_target = m_origin + (snap.seq - m_origin + n - 1) / n * n;
     if (snap.seq != m_target) {
       m_anchorSeq = snap.seq;
@@ -56,6 +66,13 @@ RtdeSession::End RtdeSession::streamTick(Clock::time_point now) {
     m_anchorTime -= period / 8;  // already there on arrival: probe earlier next time
   }
 
+  if (End e = sendSnapshot(snap); e != End::None) return e;
+  m_target += n;
+  scheduleTarget();
+  return End::None;
+}
+
+RtdeSession::End RtdeSession::sendSnapshot(const RobotSnapshot& snap) {
   std::vector<rtde::Value> values;
   values.reserve(m_output->getters.size());
   for (const auto& get : m_output->getters) values.push_back(get(snap));
@@ -65,8 +82,6 @@ RtdeSession::End RtdeSession::streamTick(Clock::time_point now) {
   if (!bytes) return End::None;  // cannot happen: recipes are at most 2048 bytes of names
   if (End e = send(*bytes); e != End::None) return e;
   m_server.count(&RtdeServerStats::dataPackagesSent);
-  m_target += n;
-  scheduleTarget();
   return End::None;
 }
 

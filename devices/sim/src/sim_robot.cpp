@@ -100,12 +100,23 @@ double SimRobot::controlPeriod() const {
 }
 
 void SimRobot::step() {
-  m_impl->run([&] { m_impl->step(); });
+  m_impl->run([&] {
+    m_impl->step();
+    m_impl->recent[m_impl->seq % kRecentCycles] = m_impl->snapshot();
+  });
 }
 
 RobotSnapshot SimRobot::snapshot() const {
   std::lock_guard lock(m_impl->mutex);
   return m_impl->snapshot();
+}
+
+std::optional<RobotSnapshot> SimRobot::snapshotOfCycle(std::uint64_t seq) const {
+  std::lock_guard lock(m_impl->mutex);
+  if (seq > m_impl->seq || m_impl->seq - seq >= kRecentCycles) return std::nullopt;
+  const RobotSnapshot& s = m_impl->recent[seq % kRecentCycles];
+  if (s.seq != seq) return std::nullopt;
+  return s;
 }
 
 Expected<void> SimRobot::powerOn() {

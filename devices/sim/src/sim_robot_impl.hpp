@@ -2,6 +2,7 @@
 // SimRobot's state (internal). Every public SimRobot call takes the mutex through run(), which also
 // delivers the controller events the call produced to the sink after the mutex is released.
 #include <algorithm>
+#include <array>
 #include <mutex>
 #include <optional>
 #include <type_traits>
@@ -34,6 +35,7 @@ struct SimRobot::Impl {
 
   mutable std::mutex mutex;
   std::uint64_t seq = 0;
+  std::array<RobotSnapshot, SimRobot::kRecentCycles> recent;  ///< end-of-cycle snapshots, by seq % size
   Joints q{}, qd{}, qdd{};
   Twist twist{};  ///< TCP twist over the last cycle (pose difference / dt), like qd for the joints
   RobotMode robotMode = RobotMode::PowerOff;

@@ -15,6 +15,8 @@ enum class ErrorCode {
   Unreachable,      ///< a pose the robot cannot reach
   Degenerate,       ///< geometry too small or ill-conditioned to compute with
   Unsupported,
+  Timeout,          ///< a device did not answer or reach a state in time
+  DeviceFault,      ///< a device refused a command or reports a fault (e.g. a protective stop)
 };
 
 struct Error {

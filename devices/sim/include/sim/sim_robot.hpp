@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "pipeline/error.hpp"
@@ -21,20 +22,42 @@ using Twist = std::array<double, 6>;  ///< [vx vy vz wx wy wz] in the base frame
 
 // Enumerations with UR's numeric values (RTDE guide, URCL ur/datatypes.h).
 enum class RobotMode : std::int32_t {
-  NoController = -1, Disconnected = 0, ConfirmSafety = 1, Booting = 2, PowerOff = 3, PowerOn = 4, Idle = 5,
-  Backdrive = 6, Running = 7, UpdatingFirmware = 8
+  NoController = -1,
+  Disconnected = 0,
+  ConfirmSafety = 1,
+  Booting = 2,
+  PowerOff = 3,
+  PowerOn = 4,
+  Idle = 5,
+  Backdrive = 6,
+  Running = 7,
+  UpdatingFirmware = 8
 };
 enum class SafetyMode : std::int32_t {
-  Normal = 1, Reduced = 2, ProtectiveStop = 3, Recovery = 4, SafeguardStop = 5, SystemEmergencyStop = 6,
-  RobotEmergencyStop = 7, Violation = 8, Fault = 9
+  Normal = 1,
+  Reduced = 2,
+  ProtectiveStop = 3,
+  Recovery = 4,
+  SafeguardStop = 5,
+  SystemEmergencyStop = 6,
+  RobotEmergencyStop = 7,
+  Violation = 8,
+  Fault = 9
 };
-enum class RuntimeState : std::uint32_t { Stopping = 0, Stopped = 1, Playing = 2, Pausing = 3, Paused = 4, Resuming = 5 };
+enum class RuntimeState : std::uint32_t {
+  Stopping = 0,
+  Stopped = 1,
+  Playing = 2,
+  Pausing = 3,
+  Paused = 4,
+  Resuming = 5
+};
 
 /// Controller I/O and the general-purpose registers RTDE exposes (indices as UR numbers them).
 struct IoState {
   std::array<std::int32_t, 48> inputIntRegister{};
   std::array<double, 48> inputDoubleRegister{};
-  std::bitset<64> inputBitRegister;   ///< input_bit_register_64 .. _127
+  std::bitset<64> inputBitRegister;  ///< input_bit_register_64 .. _127
   std::array<std::int32_t, 48> outputIntRegister{};
   std::array<double, 48> outputDoubleRegister{};
   std::bitset<64> outputBitRegister;  ///< output_bit_register_64 .. _127
@@ -45,11 +68,11 @@ struct IoState {
 };
 
 struct RobotSnapshot {
-  std::uint64_t seq = 0;   ///< control cycles since boot
-  double time = 0;         ///< controller time since boot, s (RTDE "timestamp")
-  Joints q{}, qd{};        ///< actual joint positions (rad) and speeds (rad/s)
+  std::uint64_t seq = 0;  ///< control cycles since boot
+  double time = 0;        ///< controller time since boot, s (RTDE "timestamp")
+  Joints q{}, qd{};       ///< actual joint positions (rad) and speeds (rad/s)
   Joints qTarget{}, qdTarget{}, qddTarget{};
-  Pose tcp = Pose::Identity();        ///< actual TCP pose T_B_E (tool flange plus tcpOffset)
+  Pose tcp = Pose::Identity();  ///< actual TCP pose T_B_E (tool flange plus tcpOffset)
   Pose targetTcp = Pose::Identity();
   Twist tcpSpeed{}, targetTcpSpeed{};
   std::array<double, 6> tcpOffset{};  ///< UR pose vector of the TCP in the flange frame
@@ -61,7 +84,7 @@ struct RobotSnapshot {
   double speedScaling = 1.0;
   double targetSpeedFraction = 1.0;
   bool programRunning = false;
-  bool steady = true;                  ///< no motion in progress and joints at rest
+  bool steady = true;  ///< no motion in progress and joints at rest
   IoState io;
 };
 
@@ -94,6 +117,11 @@ class SimRobot {
   /// acceleration limits (scaled by the speed slider), runs the watchdog, updates the snapshot.
   void step();
   RobotSnapshot snapshot() const;
+  /// Cycles whose end-of-cycle snapshots are kept for snapshotOfCycle().
+  static constexpr std::size_t kRecentCycles = 128;
+  /// The snapshot taken at the end of control cycle `seq`, if it is among the last kRecentCycles (an output
+  /// stream that fell behind catches up from these instead of skipping cycles).
+  std::optional<RobotSnapshot> snapshotOfCycle(std::uint64_t seq) const;
 
   // Power and safety (dashboard and primary-interface commands).
   Expected<void> powerOn();
@@ -137,11 +165,11 @@ class SimRobot {
   // I/O and registers.
   void setToolDigitalOut(int n, bool value);
   void setStandardDigitalOut(int n, bool value);
-  void setDigitalInput(int bit, bool value);        ///< wiring from devices (e.g. laser emission feedback)
+  void setDigitalInput(int bit, bool value);  ///< wiring from devices (e.g. laser emission feedback)
   void setStandardAnalogInput(int n, double volts);
   void setInputIntRegister(int i, std::int32_t v);
   void setInputDoubleRegister(int i, double v);
-  void setInputBitRegister(int i, bool v);          ///< i in 64..127
+  void setInputBitRegister(int i, bool v);  ///< i in 64..127
   void setOutputIntRegister(int i, std::int32_t v);
   void setOutputDoubleRegister(int i, double v);
   void setOutputBitRegister(int i, bool v);
