@@ -115,3 +115,6 @@ if(LASER_BUILD_BENCHMARKS)
   target_include_directories(path_following_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   add_dependencies(path_following_bench skinlaser_assets)
 endif()
+laser_add_test(cell_layout_test
+  SOURCES unit/cell_layout_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)

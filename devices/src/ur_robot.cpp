@@ -301,6 +301,18 @@ Expected<void> UrRobot::startControl() {
                                            std::to_string(m_params.startTimeout.count()) + " ms of its upload");
 }
 
+Expected<void> UrRobot::reconnect() {
+  std::lock_guard command(m_commandMutex);
+  stopKeepalive();
+  m_controlStarted = false;
+  const RtdeReading before = m_rtde->latest();
+  if (auto r = m_rtde->reconnect(); !r) return r;
+  if (auto first = m_rtde->waitForState(before.state ? before.state->seq : 0, m_params.connectTimeout); !first) {
+    return makeError(ErrorCode::Timeout, "no state package after reconnecting: " + first.error().message);
+  }
+  return {};
+}
+
 void UrRobot::startKeepalive() {
   stopKeepalive();
   {

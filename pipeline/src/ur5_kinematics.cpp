@@ -164,8 +164,10 @@ SingularityMeasure singularityMeasure(const Joints& q, const DhParams& dh) {
   return m;
 }
 
-Expected<Joints> checkReachable(const Pose& T_B_E, const Joints& seed, const JointLimits& limits,
-                                const SingularityMargins& margins, const DhParams& dh) {
+namespace {
+
+Expected<Joints> reachableSolution(const Pose& T_B_E, const Joints& seed, const JointLimits& limits,
+                                   const SingularityMargins& margins, const DhParams& dh, bool anyBranch) {
   if (!isFinite(T_B_E)) return makeError(ErrorCode::InvalidArgument, "pose is not finite (NaN or Inf)");
   for (double s : seed) {
     if (!std::isfinite(s)) return makeError(ErrorCode::InvalidArgument, "seed joints are not finite");
@@ -185,8 +187,9 @@ Expected<Joints> checkReachable(const Pose& T_B_E, const Joints& seed, const Joi
                          "arm reach %.4f m)",
                          p05.norm(), reach));
   }
-  // Among the solutions, shifted by 2*pi where that brings a joint inside its limits, take the nearest.
-  std::optional<Joints> best;
+  // Among the solutions, shifted by 2*pi where that brings a joint inside its limits: the nearest one (which
+  // must be clear of the singularities), or with anyBranch the nearest of those that are clear.
+  std::optional<Joints> best, nearestInside;
   int limitJoint = -1;
   double limitValue = 0;
   for (Joints q : solutions) {
@@ -202,26 +205,45 @@ Expected<Joints> checkReachable(const Pose& T_B_E, const Joints& seed, const Joi
         }
       }
     }
-    if (inside && (!best || jointDistance2(q, seed) < jointDistance2(*best, seed))) best = q;
+    if (!inside) continue;
+    if (!nearestInside || jointDistance2(q, seed) < jointDistance2(*nearestInside, seed)) nearestInside = q;
+    const SingularityMeasure m = singularityMeasure(q, dh);
+    const bool clear = m.wrist >= margins.wrist && m.elbow >= margins.elbow && m.shoulder >= margins.shoulder;
+    if (clear && (!best || jointDistance2(q, seed) < jointDistance2(*best, seed))) best = q;
   }
-  if (!best) {
+  if (anyBranch && best) return *best;
+  if (!anyBranch && best && *best == *nearestInside) return *best;
+  if (!nearestInside) {
     return makeError(ErrorCode::Unreachable,
                      fmt("joint limit: joint %d needs %.4f rad, outside [%.4f, %.4f] rad in every solution",
                          limitJoint + 1, limitValue, limits.positionMin[limitJoint], limits.positionMax[limitJoint]));
   }
-  const SingularityMeasure m = singularityMeasure(*best, dh);
+  const SingularityMeasure m = singularityMeasure(*nearestInside, dh);
+  const std::string where = anyBranch ? " in every solution" : "";
   if (m.wrist < margins.wrist) {
-    return makeError(ErrorCode::Unreachable, fmt("wrist singularity: |sin q5| = %.4f < %.4f", m.wrist, margins.wrist));
+    return makeError(ErrorCode::Unreachable,
+                     fmt("wrist singularity: |sin q5| = %.4f < %.4f", m.wrist, margins.wrist) + where);
   }
   if (m.elbow < margins.elbow) {
-    return makeError(ErrorCode::Unreachable, fmt("elbow singularity: |sin q3| = %.4f < %.4f", m.elbow, margins.elbow));
+    return makeError(ErrorCode::Unreachable,
+                     fmt("elbow singularity: |sin q3| = %.4f < %.4f", m.elbow, margins.elbow) + where);
   }
-  if (m.shoulder < margins.shoulder) {
-    return makeError(
-        ErrorCode::Unreachable,
-        fmt("shoulder singularity: wrist point %.4f m from the shoulder plane < %.4f m", m.shoulder, margins.shoulder));
-  }
-  return *best;
+  return makeError(
+      ErrorCode::Unreachable,
+      fmt("shoulder singularity: wrist point %.4f m from the shoulder plane < %.4f m", m.shoulder, margins.shoulder) +
+          where);
+}
+
+}  // namespace
+
+Expected<Joints> checkReachable(const Pose& T_B_E, const Joints& seed, const JointLimits& limits,
+                                const SingularityMargins& margins, const DhParams& dh) {
+  return reachableSolution(T_B_E, seed, limits, margins, dh, false);
+}
+
+Expected<Joints> findReachable(const Pose& T_B_E, const Joints& seed, const JointLimits& limits,
+                               const SingularityMargins& margins, const DhParams& dh) {
+  return reachableSolution(T_B_E, seed, limits, margins, dh, true);
 }
 
 }  // namespace skinlaser

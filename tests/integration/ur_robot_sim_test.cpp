@@ -258,3 +258,50 @@ TEST(UrRobotSim, LaserFiresThroughTheRobotsToolOutputsAndTheSimulatorLogsThePose
                 0.1 * config.laser.defaults.pulseEnergy);
   }
 }
+
+TEST(UrRobotSim, DroppedRtdeLinkIsReportedAndReconnectDoesNotResume) {
+  test::SimProcess sim;
+  ASSERT_TRUE(sim.ready()) << sim.output();
+  devices::UrRobotParams params = paramsFor(sim);
+  test::TcpProxy proxy("127.0.0.1", static_cast<std::uint16_t>(params.ports.rtde));
+  params.ports.rtde = proxy.port();
+  auto robot = connectRobot(params);
+  ASSERT_TRUE(robot);
+  prepare(*robot);
+  if (HasFatalFailure()) return;
+
+  Pose target = lineStart();
+  target.translation() += kLineLength * kLineDirection;
+  ASSERT_TRUE(robot->moveL(target, kLineSpeed, 0.5, true));
+  std::this_thread::sleep_for(500ms);
+  proxy.cut();  // the cable is pulled
+
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (!robot->state().stale && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  const UrRobotState lost = robot->state();
+  ASSERT_TRUE(lost.stale);
+  EXPECT_FALSE(lost.staleReason.empty());
+  auto refused = robot->moveL(lineStart(), 0.1, 0.5);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::Io) << refused.error().message;
+  auto noInputs = robot->digitalInputs();
+  EXPECT_FALSE(noInputs);
+
+  std::this_thread::sleep_for(500ms);  // the controller's watchdog (10 Hz) stops the program meanwhile
+  auto again = robot->reconnect();
+  ASSERT_TRUE(again) << again.error().message;
+  const UrRobotState back = robot->state();
+  EXPECT_FALSE(back.stale) << back.staleReason;
+  EXPECT_FALSE(back.controlProgramRunning());
+  EXPECT_LT(std::abs(back.tcpSpeed[1]), 1e-6);
+  const double travelled = (back.T_B_E.translation() - lineStart().translation()).dot(kLineDirection);
+  EXPECT_LT(travelled, kLineLength - 0.05) << "the interrupted move must not have gone on";
+  EXPECT_FALSE(robot->moveL(lineStart(), 0.1, 0.5)) << "nothing runs until control is started again";
+
+  auto restarted = robot->startControl();
+  ASSERT_TRUE(restarted) << restarted.error().message;
+  auto home = robot->moveL(lineStart(), 0.1, 0.5);
+  ASSERT_TRUE(home) << home.error().message;
+  EXPECT_LT((robot->state().T_B_E.translation() - lineStart().translation()).norm(), 1e-4);
+  EXPECT_EQ(robot->rtdeHealth().reconnects, 1u);
+}

@@ -2,7 +2,7 @@
 // A loopback TCP relay for fault-injection tests: a client connects to port(), the relay connects to the
 // upstream server and forwards both directions. silenceClient() keeps reading what the client sends but
 // no longer forwards it (the server sees a host that stopped writing, the client notices nothing);
-// cut() closes both sides (a pulled cable).
+// cut() closes both sides (a pulled cable); afterwards the relay accepts the next client again.
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -38,6 +38,14 @@ class TcpProxy {
 
  private:
   void run() {
+    while (!m_stop) {
+      relayOne();
+      m_cut = false;
+      m_silenced = false;
+    }
+  }
+
+  void relayOne() {
     using namespace std::chrono_literals;
     devices::TcpSocket client, server;
     while (!m_stop && !client.isOpen()) {

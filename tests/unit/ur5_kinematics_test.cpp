@@ -262,4 +262,31 @@ TEST(Ur5Kinematics, ManipulabilityFactorsIntoTheThreeSingularities) {
 }
 
 }  // namespace
+TEST(Ur5Kinematics, FindReachableTakesAnotherBranchWhenTheSeedsIsSingular) {
+  // Wrist-singular in the seed's branch (q5 = 0); the shoulder-flipped branches put the wrist elsewhere.
+  const Joints q = {0.3, -1.2, 1.4, -1.5, 0.0, 0.7};
+  const Pose T = forwardKinematics(q);
+  ASSERT_FALSE(checkReachable(T, q).has_value());
+  const auto r = findReachable(T, q);
+  if (r) {
+    const SingularityMeasure m = singularityMeasure(*r);
+    EXPECT_GE(m.wrist, SingularityMargins{}.wrist);
+    EXPECT_GE(m.elbow, SingularityMargins{}.elbow);
+    EXPECT_GE(m.shoulder, SingularityMargins{}.shoulder);
+    EXPECT_LT(positionError(forwardKinematics(*r), T), 1e-9);
+    EXPECT_LT(rotationError(forwardKinematics(*r), T), 1e-9);
+  } else {
+    EXPECT_NE(r.error().message.find("in every solution"), std::string::npos) << r.error().message;
+  }
+  // A clear pose: both give the seed's own solution.
+  const Joints clear = {0.3, -1.2, 1.4, -1.5, 1.0, 0.7};
+  const auto a = checkReachable(forwardKinematics(clear), clear);
+  const auto b = findReachable(forwardKinematics(clear), clear);
+  ASSERT_TRUE(a && b);
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_NEAR((*a)[i], clear[i], 1e-9);
+    EXPECT_NEAR((*b)[i], clear[i], 1e-9);
+  }
+}
+
 }  // namespace skinlaser

@@ -132,6 +132,9 @@ class UrRobot : public RobotIo {
   /// STOP_PROGRAM: the robot stops, the program ends. Then the keepalive stops.
   Expected<void> stopControl();
   bool controlRunning() const;
+  /// After a dropped RTDE link: connects again (recipes restored) and waits for state. The controller's
+  /// watchdog has stopped the program meanwhile, so control must be started again; nothing resumes by itself.
+  Expected<void> reconnect();
 
   // --- motion; poses are T_B_E in metres / axis-angle ---
   /// Blocking unless async; an asynchronous move returns once the program has taken it, then

@@ -74,11 +74,16 @@ struct SingularityMargins {
   double shoulder = 0.02;  ///< m
 };
 
-/// The solution nearest `seed` if it is usable. Errors (ErrorCode::Unreachable unless the pose is not finite,
-/// which is InvalidArgument) start with one of: "out of reach", "joint limit", "wrist singularity",
-/// "elbow singularity", "shoulder singularity", followed by the numbers that decided it.
+/// The solution nearest `seed` if it is usable (inside the joint limits and clear of the singularities): the
+/// check for a pose on a continuous path, where the arm must not change branch. Errors (ErrorCode::Unreachable unless
+/// the pose is not finite, which is InvalidArgument) start with one of: "out of reach", "joint limit", "wrist
+/// singularity", "elbow singularity", "shoulder singularity", followed by the numbers that decided it.
 Expected<Joints> checkReachable(const Pose& T_B_E, const Joints& seed, const JointLimits& limits = {},
                                 const SingularityMargins& margins = {}, const DhParams& dh = DhParams::ur5());
+/// The usable solution nearest `seed` on any branch (for a point-to-point target such as a scan viewpoint,
+/// reached with a joint move); the error, as checkReachable's, says "in every solution" for singularities.
+Expected<Joints> findReachable(const Pose& T_B_E, const Joints& seed, const JointLimits& limits = {},
+                               const SingularityMargins& margins = {}, const DhParams& dh = DhParams::ur5());
 
 /// Angle wrapped to (-pi, pi].
 double wrapToPi(double angle);
