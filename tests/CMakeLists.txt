@@ -108,6 +108,9 @@ laser_add_test(ur_robot_sim_test
   SOURCES integration/ur_robot_sim_test.cpp
   LIBS skinlaser::devices nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(ur_robot_sim_test skinlaser)
+laser_add_test(thread_per_client_server_test
+  SOURCES unit/thread_per_client_server_test.cpp
+  LIBS skinlaser::simcell LABELS unit)
 if(LASER_BUILD_BENCHMARKS)
   add_executable(path_following_bench bench/path_following_bench.cpp)
   target_link_libraries(path_following_bench PRIVATE skinlaser::simcell skinlaser::devices benchmark::benchmark

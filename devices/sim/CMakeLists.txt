@@ -26,6 +26,7 @@ add_library(skinlaser_simcell
   src/script_host.cpp
   src/primary_server.cpp
   src/dashboard_server.cpp
+  src/thread_per_client_server.cpp
   src/sim_cell.cpp
 )
 add_library(skinlaser::simcell ALIAS skinlaser_simcell)

@@ -5,8 +5,6 @@
 
 #include <algorithm>
 #include <array>
-#include <bit>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -16,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "cloud_io_detail.hpp"
 #include "pipeline/cloud_io.hpp"
 
 namespace skinlaser {
@@ -49,46 +48,11 @@ struct PcdHeader {
   std::size_t valuesPerPoint = 0;
 };
 
+constexpr std::string_view kFormat = "PCD";
+constexpr std::string_view kSeparators = " \t\r";
+
 tl::unexpected<Error> corrupt(const std::string& path, const std::string& what) {
-  return makeError(ErrorCode::FileCorrupt, "PCD '" + path + "': " + what);
-}
-
-void splitWords(std::string_view line, std::vector<std::string_view>& words) {
-  words.clear();
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > start) words.push_back(line.substr(start, i - start));
-  }
-}
-
-std::vector<std::string_view> splitWords(std::string_view line) {
-  std::vector<std::string_view> words;
-  splitWords(line, words);
-  return words;
-}
-
-bool parseUnsigned(std::string_view s, std::uint64_t& out) {
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc() && ptr == s.data() + s.size();
-}
-
-/// Parses a decimal number; with asFloat the text is rounded to float directly (exact for shortest round-trip
-/// text, which a detour through double is not always).
-bool parseNumber(std::string_view s, double& out, bool asFloat = false) {
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  if (s.empty()) return false;
-  const char* end = s.data() + s.size();
-  if (asFloat) {
-    float f = 0;
-    const auto [ptr, ec] = std::from_chars(s.data(), end, f);
-    out = f;
-    return ec == std::errc() && ptr == end;
-  }
-  const auto [ptr, ec] = std::from_chars(s.data(), end, out);
-  return ec == std::errc() && ptr == end;
+  return detail::fileError(ErrorCode::FileCorrupt, kFormat, path, what);
 }
 
 bool isPlainInteger(std::string_view s) {
@@ -109,13 +73,9 @@ Expected<PcdHeader> parseHeader(const std::string& path, std::string_view bytes)
   std::size_t pos = 0;
   std::size_t lineNo = 0;
   while (pos < bytes.size()) {
-    std::size_t end = bytes.find('\n', pos);
-    const bool lastLine = end == std::string_view::npos;
-    if (lastLine) end = bytes.size();
-    const std::string_view line = bytes.substr(pos, end - pos);
-    pos = lastLine ? bytes.size() : end + 1;
+    const std::string_view line = detail::nextLine(bytes, pos);
     ++lineNo;
-    const std::vector<std::string_view> w = splitWords(line);
+    const std::vector<std::string_view> w = detail::splitWords(line, kSeparators);
     if (w.empty() || w[0].front() == '#') continue;
     const std::string where = "header line " + std::to_string(lineNo) + " " + detail::quoteExcerpt(line);
     if (!isKnownKey(w[0])) {
@@ -127,8 +87,8 @@ Expected<PcdHeader> parseHeader(const std::string& path, std::string_view bytes)
     const std::vector<std::string_view> args(w.begin() + 1, w.end());
     if (key == "VERSION") {
       double v = 0;
-      if (args.size() != 1 || !parseNumber(args[0], v) || v < 0.45 || v > 0.75)
-        return makeError(ErrorCode::Unsupported, "PCD '" + path + "': " + where + ": unsupported version");
+      if (args.size() != 1 || !detail::parseNumber(args[0], v, false) || v < 0.45 || v > 0.75)
+        return detail::fileError(ErrorCode::Unsupported, kFormat, path, where + ": unsupported version");
     } else if (key == "FIELDS" || key == "COLUMNS") {
       names = args;
     } else if (key == "SIZE") {
@@ -139,7 +99,7 @@ Expected<PcdHeader> parseHeader(const std::string& path, std::string_view bytes)
       counts = args;
     } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
       std::uint64_t v = 0;
-      if (args.size() != 1 || !parseUnsigned(args[0], v)) return corrupt(path, where + ": bad number");
+      if (args.size() != 1 || !detail::parseUnsigned(args[0], v)) return corrupt(path, where + ": bad number");
       if (key == "WIDTH") {
         h.width = v;
         haveWidth = true;
@@ -160,8 +120,8 @@ Expected<PcdHeader> parseHeader(const std::string& path, std::string_view bytes)
       } else if (args[0] == "binary_compressed") {
         h.data = PcdData::BinaryCompressed;
       } else {
-        return makeError(ErrorCode::Unsupported,
-                         "PCD '" + path + "': " + where + ": unknown DATA format " + detail::quoteExcerpt(args[0]));
+        return detail::fileError(ErrorCode::Unsupported, kFormat, path,
+                                 where + ": unknown DATA format " + detail::quoteExcerpt(args[0]));
       }
       h.dataOffset = pos;
       h.dataLine = lineNo + 1;
@@ -182,14 +142,14 @@ Expected<PcdHeader> parseHeader(const std::string& path, std::string_view bytes)
         PcdField f;
         f.name = std::string(names[i]);
         std::uint64_t size = 0, count = 1;
-        if (!parseUnsigned(sizes[i], size) || (size != 1 && size != 2 && size != 4 && size != 8))
+        if (!detail::parseUnsigned(sizes[i], size) || (size != 1 && size != 2 && size != 4 && size != 8))
           return corrupt(path, "field '" + f.name + "': bad SIZE " + detail::quoteExcerpt(sizes[i]));
         if (types[i].size() != 1 || std::string_view("FIU").find(types[i][0]) == std::string_view::npos)
           return corrupt(path, "field '" + f.name + "': bad TYPE " + detail::quoteExcerpt(types[i]));
         f.type = types[i][0];
         if (f.type == 'F' && size != 4 && size != 8)
           return corrupt(path, "field '" + f.name + "': TYPE F needs SIZE 4 or 8, not " + std::to_string(size));
-        if (!counts.empty() && (!parseUnsigned(counts[i], count) || count == 0 || count > kMaxValuesPerPoint))
+        if (!counts.empty() && (!detail::parseUnsigned(counts[i], count) || count == 0 || count > kMaxValuesPerPoint))
           return corrupt(path, "field '" + f.name + "': bad COUNT " + detail::quoteExcerpt(counts[i]));
         f.size = std::uint32_t(size);
         f.count = std::uint32_t(count);
@@ -219,8 +179,8 @@ Expected<PcdHeader> parseHeader(const std::string& path, std::string_view bytes)
                                  std::to_string(h.height) + " = " + std::to_string(wh) + " but POINTS " +
                                  std::to_string(h.points));
       if (h.points > std::numeric_limits<std::uint32_t>::max())
-        return makeError(ErrorCode::Unsupported,
-                         "PCD '" + path + "': " + std::to_string(h.points) + " points exceed the 2^32 limit");
+        return detail::fileError(ErrorCode::Unsupported, kFormat, path,
+                                 std::to_string(h.points) + " points exceed the 2^32 limit");
       return h;
     }
   }
@@ -228,16 +188,7 @@ Expected<PcdHeader> parseHeader(const std::string& path, std::string_view bytes)
   return corrupt(path, "header has no DATA line (header not terminated)");
 }
 
-template <class T>
-T loadLittleEndian(const char* p) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big)
-    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
-  T v;
-  std::memcpy(&v, b.data(), sizeof(T));
-  return v;
-}
+using detail::loadLittleEndian;
 
 double loadValue(const char* p, const PcdField& f) {
   switch (f.type) {
@@ -371,12 +322,9 @@ Expected<void> decodeAscii(const std::string& path, const PcdHeader& h, const Ro
   std::size_t pos = 0, lineNo = h.dataLine - 1, point = 0;
   const std::size_t rgbField = roles.colors ? std::size_t(roles.field[kRgb]) : h.fields.size();
   while (pos < data.size()) {
-    std::size_t end = data.find('\n', pos);
-    if (end == std::string_view::npos) end = data.size();
-    const std::string_view line = data.substr(pos, end - pos);
-    pos = end + 1;
+    const std::string_view line = detail::nextLine(data, pos);
     ++lineNo;
-    splitWords(line, tokens);
+    detail::splitWords(line, kSeparators, tokens);
     if (tokens.empty()) continue;
     const auto where = [&] { return "line " + std::to_string(lineNo); };
     if (point >= cloud.points.size())
@@ -392,12 +340,12 @@ Expected<void> decodeAscii(const std::string& path, const PcdHeader& h, const Ro
       if (std::size_t(fieldOfToken[t]) == rgbField && (f.type != 'F' || isPlainInteger(tokens[t]))) {
         // Packed colour written as its integer bit pattern (what PCL writes for rgb / rgba of TYPE U).
         double v = 0;
-        if (!parseNumber(tokens[t], v) || v < -2147483648.0 || v > 4294967295.0)
+        if (!detail::parseNumber(tokens[t], v, false) || v < -2147483648.0 || v > 4294967295.0)
           return corrupt(path, bad() + " is not a packed colour");
         bits[t] = static_cast<std::uint32_t>(static_cast<std::int64_t>(v));
         continue;
       }
-      if (!parseNumber(tokens[t], values[t], f.type == 'F' && f.size == 4))
+      if (!detail::parseNumber(tokens[t], values[t], f.type == 'F' && f.size == 4))
         return corrupt(path, bad() + " is not a number");
       if (f.type != 'F') {
         const double v = values[t];
@@ -513,22 +461,6 @@ Expected<Cloud> readPcd(const std::string& path) {
 
 namespace {
 
-template <class T>
-void appendLittleEndian(std::string& out, T v) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), &v, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big)
-    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
-  out.append(b.data(), sizeof(T));
-}
-
-template <class T>
-void appendText(std::string& out, T v) {
-  char buf[48];
-  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, ec == std::errc() ? ptr : buf);
-}
-
 std::uint32_t packRgb(const Rgb& c) {
   return (std::uint32_t(c[0]) << 16) | (std::uint32_t(c[1]) << 8) | c[2];
 }
@@ -536,13 +468,10 @@ std::uint32_t packRgb(const Rgb& c) {
 }  // namespace
 
 Expected<void> writePcd(const std::string& path, const Cloud& cloud, CloudFileFormat format) {
+  if (auto ok = detail::checkLabelCount(kFormat, path, cloud); !ok) return ok;
   const bool hasLabels = !cloud.labels.empty();
-  if (hasLabels && cloud.labels.size() != cloud.points.size())
-    return makeError(ErrorCode::InvalidArgument, "PCD '" + path + "': cloud has " +
-                                                     std::to_string(cloud.labels.size()) + " labels for " +
-                                                     std::to_string(cloud.points.size()) + " points");
   if (cloud.points.size() > std::numeric_limits<std::uint32_t>::max())
-    return makeError(ErrorCode::Unsupported, "PCD '" + path + "': too many points");
+    return detail::fileError(ErrorCode::Unsupported, kFormat, path, "too many points");
   const bool organized = cloud.isOrganized();
   const std::size_t n = cloud.points.size();
 
@@ -594,9 +523,9 @@ Expected<void> writePcd(const std::string& path, const Cloud& cloud, CloudFileFo
         if (fields[k].second == 'F') {
           float f;
           std::memcpy(&f, &w, 4);
-          appendText(out, f);
+          detail::appendText(out, f);
         } else {
-          appendText(out, w);  // packed colour and label as unsigned integers, as PCL writes them
+          detail::appendText(out, w);  // packed colour and label as unsigned integers, as PCL writes them
         }
       }
       out += '\n';
@@ -604,24 +533,24 @@ Expected<void> writePcd(const std::string& path, const Cloud& cloud, CloudFileFo
   } else if (format == CloudFileFormat::Binary) {
     out.reserve(out.size() + n * fields.size() * 4);
     for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t k = 0; k < fields.size(); ++k) appendLittleEndian(out, word(i, k));
+      for (std::size_t k = 0; k < fields.size(); ++k) detail::appendLittleEndian(out, word(i, k));
   } else {
     std::string soa;
     soa.reserve(n * fields.size() * 4);
     for (std::size_t k = 0; k < fields.size(); ++k)
-      for (std::size_t i = 0; i < n; ++i) appendLittleEndian(soa, word(i, k));
+      for (std::size_t i = 0; i < n; ++i) detail::appendLittleEndian(soa, word(i, k));
     if (soa.size() > std::numeric_limits<unsigned int>::max() / 2)
-      return makeError(ErrorCode::Unsupported, "PCD '" + path + "': cloud too large for binary_compressed");
+      return detail::fileError(ErrorCode::Unsupported, kFormat, path, "cloud too large for binary_compressed");
     // LZF output never exceeds the input by more than one control byte per 32 literals.
     std::string block(soa.size() + soa.size() / 32 + 16, '\0');
     unsigned int compressed = 0;
     if (!soa.empty()) {
       compressed = lzf_compress(soa.data(), static_cast<unsigned int>(soa.size()), block.data(),
                                 static_cast<unsigned int>(block.size()));
-      if (compressed == 0) return makeError(ErrorCode::Io, "PCD '" + path + "': LZF compression failed");
+      if (compressed == 0) return detail::fileError(ErrorCode::Io, kFormat, path, "LZF compression failed");
     }
-    appendLittleEndian(out, std::uint32_t(compressed));
-    appendLittleEndian(out, std::uint32_t(soa.size()));
+    detail::appendLittleEndian(out, std::uint32_t(compressed));
+    detail::appendLittleEndian(out, std::uint32_t(soa.size()));
     out.append(block.data(), compressed);
   }
   return detail::writeFileBytes(path, out);

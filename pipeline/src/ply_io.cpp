@@ -4,16 +4,15 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "cloud_io_detail.hpp"
 #include "pipeline/cloud_io.hpp"
 
 namespace skinlaser {
@@ -113,40 +112,11 @@ double typeMax(PlyType t) {
   }
 }
 
-std::vector<std::string_view> splitWords(std::string_view line) {
-  std::vector<std::string_view> words;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
-    if (i > start) words.push_back(line.substr(start, i - start));
-  }
-  return words;
-}
-
-bool parseCount(std::string_view s, std::uint64_t& out) {
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc() && ptr == s.data() + s.size();
-}
-
-/// Parses a decimal number; float properties are parsed as float so that shortest round-trip text is exact.
-bool parseAsciiNumber(std::string_view s, PlyType type, double& out) {
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  if (s.empty()) return false;
-  const char* end = s.data() + s.size();
-  if (type == PlyType::Float32) {
-    float f = 0;
-    const auto [ptr, ec] = std::from_chars(s.data(), end, f);
-    out = f;
-    return ec == std::errc() && ptr == end;
-  }
-  const auto [ptr, ec] = std::from_chars(s.data(), end, out);
-  return ec == std::errc() && ptr == end;
-}
+constexpr std::string_view kFormat = "PLY";
+constexpr std::string_view kSeparators = " \t";  // within a line; a line's trailing '\r' is removed first
 
 tl::unexpected<Error> corrupt(const std::string& path, const std::string& what) {
-  return makeError(ErrorCode::FileCorrupt, "PLY '" + path + "': " + what);
+  return detail::fileError(ErrorCode::FileCorrupt, kFormat, path, what);
 }
 
 Expected<PlyHeader> parseHeader(const std::string& path, std::string_view bytes) {
@@ -159,16 +129,12 @@ Expected<PlyHeader> parseHeader(const std::string& path, std::string_view bytes)
   std::size_t pos = 0;
   std::size_t lineNo = 0;
   while (pos < bytes.size()) {
-    std::size_t end = bytes.find('\n', pos);
-    const bool lastLine = end == std::string_view::npos;
-    if (lastLine) end = bytes.size();
-    std::string_view line = bytes.substr(pos, end - pos);
-    pos = lastLine ? bytes.size() : end + 1;
+    std::string_view line = detail::nextLine(bytes, pos);
     ++lineNo;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (lineNo == 1) continue;  // "ply"
 
-    const std::vector<std::string_view> w = splitWords(line);
+    const std::vector<std::string_view> w = detail::splitWords(line, kSeparators);
     if (w.empty()) continue;
     const std::string where = "header line " + std::to_string(lineNo) + " " + detail::quoteExcerpt(line);
     if (w[0] == "comment" || w[0] == "obj_info") continue;
@@ -184,14 +150,14 @@ Expected<PlyHeader> parseHeader(const std::string& path, std::string_view bytes)
         return corrupt(path, where + ": unknown format " + detail::quoteExcerpt(w[1]));
       }
       if (w[2] != "1.0" && w[2] != "1")
-        return makeError(ErrorCode::Unsupported,
-                         "PLY '" + path + "': " + where + ": unsupported version " + detail::quoteExcerpt(w[2]));
+        return detail::fileError(ErrorCode::Unsupported, kFormat, path,
+                                 where + ": unsupported version " + detail::quoteExcerpt(w[2]));
       haveFormat = true;
     } else if (w[0] == "element") {
       if (w.size() != 3) return corrupt(path, where + ": expected 'element <name> <count>'");
       PlyElement el;
       el.name = std::string(w[1]);
-      if (!parseCount(w[2], el.count))
+      if (!detail::parseUnsigned(w[2], el.count))
         return corrupt(path, where + ": bad element count " + detail::quoteExcerpt(w[2]));
       header.elements.push_back(std::move(el));
     } else if (w[0] == "property") {
@@ -239,35 +205,24 @@ int slotOf(std::string_view name) {
   return -1;
 }
 
-template <class T>
-T loadRaw(const char* p, bool swap) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), p, sizeof(T));
-  if (swap)
-    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
-  T v;
-  std::memcpy(&v, b.data(), sizeof(T));
-  return v;
-}
-
 double loadScalar(const char* p, PlyType t, bool swap) {
   switch (t) {
     case PlyType::Int8:
-      return loadRaw<std::int8_t>(p, false);
+      return detail::loadBytes<std::int8_t>(p, false);
     case PlyType::UInt8:
-      return loadRaw<std::uint8_t>(p, false);
+      return detail::loadBytes<std::uint8_t>(p, false);
     case PlyType::Int16:
-      return loadRaw<std::int16_t>(p, swap);
+      return detail::loadBytes<std::int16_t>(p, swap);
     case PlyType::UInt16:
-      return loadRaw<std::uint16_t>(p, swap);
+      return detail::loadBytes<std::uint16_t>(p, swap);
     case PlyType::Int32:
-      return loadRaw<std::int32_t>(p, swap);
+      return detail::loadBytes<std::int32_t>(p, swap);
     case PlyType::UInt32:
-      return loadRaw<std::uint32_t>(p, swap);
+      return detail::loadBytes<std::uint32_t>(p, swap);
     case PlyType::Float32:
-      return loadRaw<float>(p, swap);
+      return detail::loadBytes<float>(p, swap);
     case PlyType::Float64:
-      return loadRaw<double>(p, swap);
+      return detail::loadBytes<double>(p, swap);
   }
   return 0.0;
 }
@@ -389,7 +344,8 @@ class AsciiDecoder final : public ElementDecoder {
       return "line " + std::to_string(m_line) + ": value " + detail::quoteExcerpt(token) + " of property '" +
              prop.name + "' of element '" + el.name + "' #" + std::to_string(index);
     };
-    if (!parseAsciiNumber(token, type, out)) return corrupt(m_path, where() + " is not a number");
+    if (!detail::parseNumber(token, out, type == PlyType::Float32))
+      return corrupt(m_path, where() + " is not a number");
     if (isIntegerType(type) && (std::floor(out) != out || out < typeMin(type) || out > typeMax(type)))
       return corrupt(m_path, where() + " is not a valid integer of its declared type");
     return {};
@@ -467,8 +423,8 @@ Expected<Cloud> readPly(const std::string& path) {
                              "the header's element counts need at least " + std::to_string(minBytes) +
                              " bytes of data, the file has " + std::to_string(data.size()) + " after the header");
   if (vertex->count > std::numeric_limits<std::uint32_t>::max())
-    return makeError(ErrorCode::Unsupported,
-                     "PLY '" + path + "': " + std::to_string(vertex->count) + " vertices exceed the 2^32 limit");
+    return detail::fileError(ErrorCode::Unsupported, kFormat, path,
+                             std::to_string(vertex->count) + " vertices exceed the 2^32 limit");
 
   Cloud cloud;
   cloud.points.resize(static_cast<std::size_t>(vertex->count));
@@ -523,34 +479,11 @@ Expected<Cloud> readPly(const std::string& path) {
   return cloud;
 }
 
-namespace {
-
-template <class T>
-void appendLittleEndian(std::string& out, T v) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), &v, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big)
-    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
-  out.append(b.data(), sizeof(T));
-}
-
-template <class T>
-void appendText(std::string& out, T v) {
-  char buf[48];
-  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, ec == std::errc() ? ptr : buf);
-}
-
-}  // namespace
-
 Expected<void> writePly(const std::string& path, const Cloud& cloud, CloudFileFormat format) {
   if (format == CloudFileFormat::BinaryCompressed)
-    return makeError(ErrorCode::Unsupported, "PLY '" + path + "': binary_compressed exists only for PCD");
+    return detail::fileError(ErrorCode::Unsupported, kFormat, path, "binary_compressed exists only for PCD");
+  if (auto ok = detail::checkLabelCount(kFormat, path, cloud); !ok) return ok;
   const bool hasLabels = !cloud.labels.empty();
-  if (hasLabels && cloud.labels.size() != cloud.points.size())
-    return makeError(ErrorCode::InvalidArgument, "PLY '" + path + "': cloud has " +
-                                                     std::to_string(cloud.labels.size()) + " labels for " +
-                                                     std::to_string(cloud.points.size()) + " points");
   const bool ascii = format == CloudFileFormat::Ascii;
   std::string out;
   out += "ply\nformat ";
@@ -570,29 +503,29 @@ Expected<void> writePly(const std::string& path, const Cloud& cloud, CloudFileFo
     if (ascii) {
       for (int k = 0; k < 3; ++k) {
         if (k) out += ' ';
-        appendText(out, p.x[k]);
+        detail::appendText(out, p.x[k]);
       }
       if (cloud.hasNormals)
         for (int k = 0; k < 3; ++k) {
           out += ' ';
-          appendText(out, p.n[k]);
+          detail::appendText(out, p.n[k]);
         }
       if (cloud.hasColors)
         for (int k = 0; k < 3; ++k) {
           out += ' ';
-          appendText(out, unsigned(p.c[std::size_t(k)]));
+          detail::appendText(out, unsigned(p.c[std::size_t(k)]));
         }
       if (hasLabels) {
         out += ' ';
-        appendText(out, cloud.labels[i]);
+        detail::appendText(out, cloud.labels[i]);
       }
       out += '\n';
     } else {
-      for (int k = 0; k < 3; ++k) appendLittleEndian(out, p.x[k]);
+      for (int k = 0; k < 3; ++k) detail::appendLittleEndian(out, p.x[k]);
       if (cloud.hasNormals)
-        for (int k = 0; k < 3; ++k) appendLittleEndian(out, p.n[k]);
+        for (int k = 0; k < 3; ++k) detail::appendLittleEndian(out, p.n[k]);
       if (cloud.hasColors) out.append(reinterpret_cast<const char*>(p.c.data()), 3);
-      if (hasLabels) appendLittleEndian(out, cloud.labels[i]);
+      if (hasLabels) detail::appendLittleEndian(out, cloud.labels[i]);
     }
   }
   return detail::writeFileBytes(path, out);

@@ -2,51 +2,23 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <array>
-#include <bit>
 #include <charconv>
-#include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "cloud_fixtures.hpp"
 #include "pipeline/cloud_io.hpp"
 
 namespace skinlaser {
 namespace {
 
+using namespace test;  // the cloud fixtures
+
 const std::string kKinectDir = std::string(LASER_TEST_DATA) + "/rgbd/pcl_kinect_person";
-
-std::string outPath(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(LASER_TEST_OUT) / "cloud_io";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
-
-std::string writeFixture(const std::string& name, const std::string& bytes) {
-  const std::string path = outPath(name);
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
-  return path;
-}
-
-std::string readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-template <class T>
-void appendLittleEndian(std::string& out, T v) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), &v, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big)
-    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
-  out.append(b.data(), sizeof(T));
-}
 
 /// A valid LZF stream made of literal runs only (control byte n-1, then n <= 32 bytes).
 std::string lzfLiterals(const std::string& raw) {
@@ -64,33 +36,6 @@ std::string compressedSection(std::uint32_t compressedSize, std::uint32_t uncomp
   appendLittleEndian(out, compressedSize);
   appendLittleEndian(out, uncompressedSize);
   return out + block;
-}
-
-bool sameFloat(float a, float b) {
-  return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, 4) == 0;
-}
-
-void expectSameCloud(const Cloud& expected, const Cloud& actual) {
-  ASSERT_EQ(expected.size(), actual.size());
-  EXPECT_EQ(expected.hasNormals, actual.hasNormals);
-  EXPECT_EQ(expected.hasColors, actual.hasColors);
-  ASSERT_EQ(expected.labels.size(), actual.labels.size());
-  for (std::size_t i = 0; i < expected.size(); ++i) {
-    const SurfacePoint& e = expected.points[i];
-    const SurfacePoint& a = actual.points[i];
-    for (int k = 0; k < 3; ++k) {
-      ASSERT_TRUE(sameFloat(e.x[k], a.x[k])) << "point " << i << " x[" << k << "] " << e.x[k] << " vs " << a.x[k];
-      if (expected.hasNormals) {
-        ASSERT_TRUE(sameFloat(e.n[k], a.n[k])) << "point " << i << " n[" << k << "]";
-      }
-    }
-    if (expected.hasColors) {
-      ASSERT_EQ(e.c, a.c) << "point " << i;
-    }
-    if (!expected.labels.empty()) {
-      ASSERT_EQ(expected.labels[i], actual.labels[i]) << "point " << i;
-    }
-  }
 }
 
 /// An organized width x height cloud with every attribute and a pattern of NaN pixels.
@@ -421,12 +366,6 @@ TEST(CloudIo, DispatchRejectsUnknownExtensions) {
   EXPECT_EQ(w.error().code, ErrorCode::Unsupported);
 }
 
-struct BadFile {
-  const char* name;
-  std::string bytes;
-  const char* problem;  ///< expected in the message
-};
-
 /// Header with fields x y z (float), data lines start at line 11.
 std::string xyzHeader(const char* data, const char* points = "2", const char* width = nullptr) {
   return std::string("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH ") +
@@ -506,15 +445,7 @@ std::vector<BadFile> pcdCorpus() {
 }
 
 TEST(PcdIo, MalformedCorpusGivesErrorsNamingFileAndProblem) {
-  for (const BadFile& bad : pcdCorpus()) {
-    const std::string path = writeFixture(bad.name, bad.bytes);
-    auto r = readPcd(path);
-    ASSERT_FALSE(r) << bad.name << " was accepted";
-    EXPECT_NE(r.error().message.find(bad.name), std::string::npos) << r.error().message;
-    EXPECT_NE(r.error().message.find(bad.problem), std::string::npos)
-        << bad.name << ": expected '" << bad.problem << "' in: " << r.error().message;
-    EXPECT_NE(r.error().code, ErrorCode::InvalidArgument) << r.error().message;
-  }
+  expectCorpusRejected(pcdCorpus(), readPcd);
 }
 
 TEST(PcdIo, MissingFileIsFileNotFound) {
@@ -536,17 +467,7 @@ TEST(PcdIo, TruncationsAndBitFlipsNeverCrash) {
   }
   sources.push_back(readBytes(kKinectDir + "/object_template_0.pcd").substr(0, 3000));
   for (const std::string& good : sources) {
-    std::vector<std::string> variants;
-    for (std::size_t n = 0; n < good.size(); n += (n < 400 ? 1 : 9)) variants.push_back(good.substr(0, n));
-    for (const BadFile& bad : pcdCorpus()) variants.push_back(bad.bytes);
-    std::uniform_int_distribution<std::size_t> at(0, good.size() - 1);
-    std::uniform_int_distribution<int> byte(0, 255);
-    for (int k = 0; k < 250; ++k) {
-      std::string v = good;
-      for (int flips = 0; flips < 1 + k % 4; ++flips) v[at(rng)] = char(byte(rng));
-      variants.push_back(v);
-    }
-    for (const std::string& v : variants) {
+    for (const std::string& v : fuzzVariants(good, 400, 9, pcdCorpus(), rng)) {
       const std::string fuzzPath = writeFixture("fuzz_case.pcd", v);
       auto r = readPcd(fuzzPath);
       if (r) {

@@ -1,85 +1,20 @@
 // PLY reader/writer: round trips, big-endian and foreign files, and a corpus of malformed files.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <bit>
-#include <cmath>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "cloud_fixtures.hpp"
 #include "pipeline/cloud_io.hpp"
 
 namespace skinlaser {
 namespace {
 
-std::string outPath(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(LASER_TEST_OUT) / "cloud_io";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
-
-std::string writeFixture(const std::string& name, const std::string& bytes) {
-  const std::string path = outPath(name);
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
-  return path;
-}
-
-std::string readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-template <class T>
-void appendBigEndian(std::string& out, T v) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), &v, sizeof(T));
-  if constexpr (std::endian::native == std::endian::little)
-    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
-  out.append(b.data(), sizeof(T));
-}
-
-template <class T>
-void appendLittleEndian(std::string& out, T v) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), &v, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big)
-    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
-  out.append(b.data(), sizeof(T));
-}
-
-// Same float, NaN included (any NaN equals any NaN).
-bool sameFloat(float a, float b) {
-  return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, 4) == 0;
-}
-
-void expectSameCloud(const Cloud& expected, const Cloud& actual) {
-  ASSERT_EQ(expected.size(), actual.size());
-  EXPECT_EQ(expected.hasNormals, actual.hasNormals);
-  EXPECT_EQ(expected.hasColors, actual.hasColors);
-  ASSERT_EQ(expected.labels.size(), actual.labels.size());
-  for (std::size_t i = 0; i < expected.size(); ++i) {
-    const SurfacePoint& e = expected.points[i];
-    const SurfacePoint& a = actual.points[i];
-    for (int k = 0; k < 3; ++k) {
-      ASSERT_TRUE(sameFloat(e.x[k], a.x[k])) << "point " << i << " x[" << k << "] " << e.x[k] << " vs " << a.x[k];
-      if (expected.hasNormals) {
-        ASSERT_TRUE(sameFloat(e.n[k], a.n[k])) << "point " << i << " n[" << k << "]";
-      }
-    }
-    if (expected.hasColors) {
-      ASSERT_EQ(e.c, a.c) << "point " << i;
-    }
-    if (!expected.labels.empty()) {
-      ASSERT_EQ(expected.labels[i], actual.labels[i]) << "point " << i;
-    }
-  }
-}
+using namespace test;  // the cloud fixtures
 
 Cloud makeTestCloud(std::size_t n, bool normals, bool colors, bool labels) {
   std::mt19937 rng(42);
@@ -289,12 +224,6 @@ TEST(PlyIo, WriterRejectsInconsistentInput) {
   EXPECT_NE(dir.error().message.find("no_such_dir/x.ply"), std::string::npos);
 }
 
-struct BadFile {
-  const char* name;
-  std::string bytes;
-  const char* problem;  ///< expected in the message
-};
-
 std::string header(const char* format, const char* count,
                    const char* props =
                        "property float x\nproperty float y\n"
@@ -361,15 +290,7 @@ std::vector<BadFile> plyCorpus() {
 }
 
 TEST(PlyIo, MalformedCorpusGivesErrorsNamingFileAndProblem) {
-  for (const BadFile& bad : plyCorpus()) {
-    const std::string path = writeFixture(bad.name, bad.bytes);
-    auto r = readPly(path);
-    ASSERT_FALSE(r) << bad.name << " was accepted";
-    EXPECT_NE(r.error().message.find(bad.name), std::string::npos) << r.error().message;
-    EXPECT_NE(r.error().message.find(bad.problem), std::string::npos)
-        << bad.name << ": expected '" << bad.problem << "' in: " << r.error().message;
-    EXPECT_NE(r.error().code, ErrorCode::InvalidArgument) << r.error().message;
-  }
+  expectCorpusRejected(plyCorpus(), readPly);
 }
 
 TEST(PlyIo, MissingFileAndDirectoryAreErrors) {
@@ -393,17 +314,7 @@ TEST(PlyIo, TruncationsAndBitFlipsNeverCrash) {
     ASSERT_TRUE(writePly(path, makeTestCloud(20, true, true, true), format));
     std::string good = readBytes(path);
     good += readBytes(writeFixture("x.ply", plyHeaderWithExtras("ascii")));  // trailing junk after the data
-    std::vector<std::string> variants;
-    for (std::size_t n = 0; n < good.size(); n += (n < 300 ? 1 : 11)) variants.push_back(good.substr(0, n));
-    for (const BadFile& bad : plyCorpus()) variants.push_back(bad.bytes);
-    std::uniform_int_distribution<std::size_t> at(0, good.size() - 1);
-    std::uniform_int_distribution<int> byte(0, 255);
-    for (int k = 0; k < 250; ++k) {
-      std::string v = good;
-      for (int flips = 0; flips < 1 + k % 4; ++flips) v[at(rng)] = char(byte(rng));
-      variants.push_back(v);
-    }
-    for (const std::string& v : variants) {
+    for (const std::string& v : fuzzVariants(good, 300, 11, plyCorpus(), rng)) {
       const std::string fuzzPath = writeFixture("fuzz_case.ply", v);
       auto r = readPly(fuzzPath);
       if (r) {

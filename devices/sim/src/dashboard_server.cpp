@@ -13,6 +13,7 @@ using devices::TcpSocket;
 
 namespace {
 
+constexpr std::chrono::milliseconds kAcceptPoll{100};
 constexpr std::chrono::milliseconds kPollSlice{50};
 constexpr std::chrono::milliseconds kSendTimeout{1000};
 constexpr std::size_t kMaxRequest = 4096;
@@ -101,59 +102,27 @@ Expected<std::unique_ptr<DashboardServer>> DashboardServer::start(const std::str
                                                                   SimRobot& robot, ScriptHost& scripts) {
   auto listener = TcpListener::listen(host, port);
   if (!listener) return tl::unexpected(listener.error());
-  std::unique_ptr<DashboardServer> server(new DashboardServer(std::move(*listener), robot, scripts));
-  server->m_acceptThread = std::thread([s = server.get()] { s->acceptLoop(); });
+  std::unique_ptr<DashboardServer> server(new DashboardServer(robot, scripts));
+  server->m_clients.start(std::move(*listener), [s = server.get()](TcpSocket socket) { s->serve(std::move(socket)); },
+                          {.acceptPoll = kAcceptPoll});
   return server;
 }
 
-DashboardServer::DashboardServer(TcpListener listener, SimRobot& robot, ScriptHost& scripts)
-    : m_listener(std::move(listener)), m_port(m_listener.port()), m_robot(robot), m_scripts(scripts) {}
+DashboardServer::DashboardServer(SimRobot& robot, ScriptHost& scripts) : m_robot(robot), m_scripts(scripts) {}
 
 DashboardServer::~DashboardServer() {
   stop();
 }
 
 void DashboardServer::stop() {
-  m_stop = true;
-  if (m_acceptThread.joinable()) m_acceptThread.join();
-  std::lock_guard lock(m_mutex);
-  for (auto& c : m_clients) {
-    if (c.thread.joinable()) c.thread.join();
-  }
-  m_clients.clear();
-}
-
-void DashboardServer::reapFinished() {
-  std::lock_guard lock(m_mutex);
-  for (auto it = m_clients.begin(); it != m_clients.end();) {
-    if (it->finished) {
-      if (it->thread.joinable()) it->thread.join();
-      it = m_clients.erase(it);
-    } else {
-      ++it;
-    }
-  }
-}
-
-void DashboardServer::acceptLoop() {
-  while (!m_stop) {
-    auto socket = m_listener.accept(std::chrono::milliseconds(100));
-    reapFinished();
-    if (!socket) continue;
-    std::lock_guard lock(m_mutex);
-    Client& client = m_clients.emplace_back();
-    client.thread = std::thread([this, &client, s = std::make_shared<TcpSocket>(std::move(*socket))]() mutable {
-      serve(std::move(*s));
-      client.finished = true;
-    });
-  }
+  m_clients.stop();
 }
 
 void DashboardServer::serve(TcpSocket socket) {
   if (!socket.sendAll(std::string(ur::kDashboardGreeting) + "\n", kSendTimeout)) return;
   std::string line;
   std::uint8_t buffer[1024];
-  while (!m_stop) {
+  while (!m_clients.stopping()) {
     auto n = ur::receiveAvailable(socket, buffer, sizeof(buffer), kPollSlice);
     if (!n) return;
     for (std::size_t i = 0; i < *n; ++i) {

@@ -15,6 +15,7 @@ using devices::TcpSocket;
 namespace {
 
 constexpr double kStatePeriod = 0.1;  // s of controller time: the 10 Hz primary/secondary stream
+constexpr std::chrono::milliseconds kAcceptPoll{100};
 constexpr std::chrono::milliseconds kPollSlice{5};
 constexpr std::chrono::milliseconds kSendTimeout{1000};
 
@@ -102,63 +103,21 @@ Expected<std::unique_ptr<PrimaryServer>> PrimaryServer::start(const std::string&
                                                               SimRobot& robot, ScriptHost& scripts, bool secondary) {
   auto listener = TcpListener::listen(host, port);
   if (!listener) return tl::unexpected(listener.error());
-  std::unique_ptr<PrimaryServer> server(new PrimaryServer(std::move(*listener), robot, scripts, secondary));
-  server->m_acceptThread = std::thread([s = server.get()] { s->acceptLoop(); });
+  std::unique_ptr<PrimaryServer> server(new PrimaryServer(robot, scripts, secondary));
+  server->m_clients.start(std::move(*listener), [s = server.get()](TcpSocket socket) { s->serve(std::move(socket)); },
+                          {.acceptPoll = kAcceptPoll});
   return server;
 }
 
-PrimaryServer::PrimaryServer(TcpListener listener, SimRobot& robot, ScriptHost& scripts, bool secondary)
-    : m_listener(std::move(listener)),
-      m_port(m_listener.port()),
-      m_robot(robot),
-      m_scripts(scripts),
-      m_secondary(secondary) {}
+PrimaryServer::PrimaryServer(SimRobot& robot, ScriptHost& scripts, bool secondary)
+    : m_robot(robot), m_scripts(scripts), m_secondary(secondary) {}
 
 PrimaryServer::~PrimaryServer() {
   stop();
 }
 
 void PrimaryServer::stop() {
-  m_stop = true;
-  if (m_acceptThread.joinable()) m_acceptThread.join();
-  std::lock_guard lock(m_mutex);
-  for (auto& c : m_clients) {
-    if (c.thread.joinable()) c.thread.join();
-  }
-  m_clients.clear();
-}
-
-std::size_t PrimaryServer::clientCount() const {
-  std::lock_guard lock(m_mutex);
-  std::size_t n = 0;
-  for (const auto& c : m_clients) n += c.finished ? 0 : 1;
-  return n;
-}
-
-void PrimaryServer::reapFinished() {
-  std::lock_guard lock(m_mutex);
-  for (auto it = m_clients.begin(); it != m_clients.end();) {
-    if (it->finished) {
-      if (it->thread.joinable()) it->thread.join();
-      it = m_clients.erase(it);
-    } else {
-      ++it;
-    }
-  }
-}
-
-void PrimaryServer::acceptLoop() {
-  while (!m_stop) {
-    auto socket = m_listener.accept(std::chrono::milliseconds(100));
-    reapFinished();
-    if (!socket) continue;
-    std::lock_guard lock(m_mutex);
-    Client& client = m_clients.emplace_back();
-    client.thread = std::thread([this, &client, s = std::make_shared<TcpSocket>(std::move(*socket))]() mutable {
-      serve(std::move(*s));
-      client.finished = true;
-    });
-  }
+  m_clients.stop();
 }
 
 void PrimaryServer::serve(TcpSocket socket) {
@@ -173,7 +132,7 @@ void PrimaryServer::serve(TcpSocket socket) {
   ScriptStreamParser parser;
   double nextStateTime = -1.0;
   std::uint8_t buffer[4096];
-  while (!m_stop) {
+  while (!m_clients.stopping()) {
     auto n = ur::receiveAvailable(socket, buffer, sizeof(buffer), kPollSlice);
     if (!n) return;  // the client closed the connection
     if (*n > 0) {

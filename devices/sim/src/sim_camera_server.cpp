@@ -6,7 +6,6 @@
 #include <condition_variable>
 #include <exception>
 #include <future>
-#include <list>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -14,6 +13,7 @@
 
 #include "devices/tcp_socket.hpp"
 #include "render/render_context.hpp"
+#include "sim/thread_per_client_server.hpp"
 
 namespace skinlaser::sim {
 
@@ -36,7 +36,6 @@ struct SimCameraServer::Impl {
   PoseProvider T_B_E, T_B_H;
   TriangleMesh head;  // handed to the render thread, cleared once uploaded
   std::uint32_t streamId = 1;
-  devices::TcpListener listener;
 
   std::atomic<bool> stop{false};
   mutable std::mutex mutex;
@@ -46,17 +45,11 @@ struct SimCameraServer::Impl {
   std::string lastError;
   std::uint64_t errorCount = 0;
 
-  struct Client {
-    std::thread thread;
-    std::shared_ptr<std::atomic<bool>> done;
-  };
-  std::mutex clientsMutex;
-  std::list<Client> clients;
-
-  std::thread renderThread, acceptThread;
+  std::thread renderThread;
+  ThreadPerClientServer clients;
 
   void renderLoop(std::promise<Expected<void>> ready);
-  void acceptLoop();
+  bool admitClient(devices::TcpSocket& socket, std::size_t live);
   void serveClient(devices::TcpSocket socket);
   void setError(const std::string& message) {
     std::lock_guard lock(mutex);
@@ -116,35 +109,11 @@ void SimCameraServer::Impl::renderLoop(std::promise<Expected<void>> ready) {
   }
 }
 
-void SimCameraServer::Impl::acceptLoop() {
-  while (!stop) {
-    {  // join the threads of clients that left
-      std::lock_guard lock(clientsMutex);
-      for (auto it = clients.begin(); it != clients.end();) {
-        if (it->done->load()) {
-          it->thread.join();
-          it = clients.erase(it);
-        } else {
-          ++it;
-        }
-      }
-    }
-    auto socket = listener.accept(kPollInterval);
-    if (!socket) continue;
-    std::lock_guard lock(clientsMutex);
-    if (int(clients.size()) >= params.maxClients) {
-      const auto reply =
-          simcam::encodeErrorReply("too many clients (" + std::to_string(params.maxClients) + ")", streamId);
-      (void)socket->sendAll(reply.data(), reply.size(), kIoTimeout);
-      continue;
-    }
-    auto done = std::make_shared<std::atomic<bool>>(false);
-    clients.push_back({std::thread([this, done, s = std::move(*socket)]() mutable {
-                         serveClient(std::move(s));
-                         done->store(true);
-                       }),
-                       done});
-  }
+bool SimCameraServer::Impl::admitClient(devices::TcpSocket& socket, std::size_t live) {
+  if (live < std::size_t(params.maxClients)) return true;
+  const auto reply = simcam::encodeErrorReply("too many clients (" + std::to_string(params.maxClients) + ")", streamId);
+  (void)socket.sendAll(reply.data(), reply.size(), kIoTimeout);
+  return false;
 }
 
 void SimCameraServer::Impl::serveClient(devices::TcpSocket socket) {
@@ -207,7 +176,6 @@ Expected<std::unique_ptr<SimCameraServer>> SimCameraServer::start(const Triangle
   if (!listener)
     return makeError(listener.error().code, "sim camera: cannot listen on " + params.host + ":" +
                                                 std::to_string(params.port) + ": " + listener.error().message);
-  impl->listener = std::move(*listener);
 
   std::promise<Expected<void>> ready;
   auto readyFuture = ready.get_future();
@@ -218,7 +186,10 @@ Expected<std::unique_ptr<SimCameraServer>> SimCameraServer::start(const Triangle
     impl->renderThread.join();
     return makeError(started.error().code, "sim camera: " + started.error().message);
   }
-  impl->acceptThread = std::thread([raw] { raw->acceptLoop(); });
+  ThreadPerClientServer::Options options{.acceptPoll = kPollInterval};
+  options.admit = [raw](devices::TcpSocket& socket, std::size_t live) { return raw->admitClient(socket, live); };
+  auto serve = [raw](devices::TcpSocket socket) { raw->serveClient(std::move(socket)); };
+  impl->clients.start(std::move(*listener), serve, std::move(options));
   return std::unique_ptr<SimCameraServer>(new SimCameraServer(std::move(impl)));
 }
 
@@ -231,13 +202,11 @@ SimCameraServer::~SimCameraServer() {
     m_impl->frameCv.notify_all();
   }
   if (m_impl->renderThread.joinable()) m_impl->renderThread.join();
-  if (m_impl->acceptThread.joinable()) m_impl->acceptThread.join();
-  std::lock_guard lock(m_impl->clientsMutex);
-  for (auto& client : m_impl->clients) client.thread.join();
+  m_impl->clients.stop();
 }
 
 std::uint16_t SimCameraServer::port() const {
-  return m_impl->listener.port();
+  return m_impl->clients.port();
 }
 
 std::uint64_t SimCameraServer::framesRendered() const {
@@ -257,10 +226,7 @@ std::string SimCameraServer::lastError() const {
 }
 
 int SimCameraServer::connectedClients() const {
-  std::lock_guard lock(m_impl->clientsMutex);
-  int n = 0;
-  for (const auto& client : m_impl->clients) n += client.done->load() ? 0 : 1;
-  return n;
+  return int(m_impl->clients.clientCount());
 }
 
 }  // namespace skinlaser::sim

@@ -13,16 +13,13 @@ Expected<std::unique_ptr<SimLaserControlServer>> SimLaserControlServer::start(Si
   return std::unique_ptr<SimLaserControlServer>(new SimLaserControlServer(laser, std::move(*listener)));
 }
 
-SimLaserControlServer::SimLaserControlServer(SimLaser& laser, devices::TcpListener listener)
-    : m_laser(laser), m_listener(std::move(listener)) {
-  m_acceptThread = std::thread([this] { acceptLoop(); });
+SimLaserControlServer::SimLaserControlServer(SimLaser& laser, devices::TcpListener listener) : m_laser(laser) {
+  m_clients.start(std::move(listener), [this](devices::TcpSocket socket) { serve(std::move(socket)); },
+                  {.acceptPoll = 50ms});
 }
 
 SimLaserControlServer::~SimLaserControlServer() {
-  m_stop = true;
-  m_acceptThread.join();
-  std::lock_guard lock(m_mutex);
-  for (auto& t : m_clients) t.join();
+  m_clients.stop();
 }
 
 std::string SimLaserControlServer::handle(SimLaser& laser, const std::string& line) {
@@ -37,17 +34,8 @@ std::string SimLaserControlServer::handle(SimLaser& laser, const std::string& li
   return "OK STANDBY";
 }
 
-void SimLaserControlServer::acceptLoop() {
-  while (!m_stop) {
-    auto client = m_listener.accept(50ms);
-    if (!client) continue;
-    std::lock_guard lock(m_mutex);
-    m_clients.emplace_back([this, s = std::move(*client)]() mutable { serve(std::move(s)); });
-  }
-}
-
 void SimLaserControlServer::serve(devices::TcpSocket socket) {
-  while (!m_stop) {
+  while (!m_clients.stopping()) {
     auto line = socket.recvLine(50ms, 1024);
     if (!line) {
       if (line.error().code == ErrorCode::NotFound) continue;  // idle client

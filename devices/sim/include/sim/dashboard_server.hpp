@@ -5,18 +5,15 @@
 // protective stop) and the ScriptHost (play/stop/pause of the loaded program). An action the simulated
 // controller refuses is answered "Failed to execute: <command> (<reason>)"; an unknown request
 // "could not understand: '<request>'".
-#include <atomic>
 #include <cstdint>
-#include <list>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 
 #include "devices/tcp_socket.hpp"
 #include "pipeline/error.hpp"
 #include "sim/script_host.hpp"
 #include "sim/sim_robot.hpp"
+#include "sim/thread_per_client_server.hpp"
 
 namespace skinlaser::sim {
 
@@ -32,27 +29,15 @@ class DashboardServer {
   DashboardServer& operator=(const DashboardServer&) = delete;
 
   void stop();
-  std::uint16_t port() const { return m_port; }
+  std::uint16_t port() const { return m_clients.port(); }
 
  private:
-  DashboardServer(devices::TcpListener listener, SimRobot& robot, ScriptHost& scripts);
-  void acceptLoop();
+  DashboardServer(SimRobot& robot, ScriptHost& scripts);
   void serve(devices::TcpSocket socket);
-  void reapFinished();
 
-  struct Client {
-    std::thread thread;
-    std::atomic<bool> finished{false};
-  };
-
-  devices::TcpListener m_listener;
-  std::uint16_t m_port = 0;
   SimRobot& m_robot;
   ScriptHost& m_scripts;
-  std::atomic<bool> m_stop{false};
-  std::mutex m_mutex;
-  std::list<Client> m_clients;
-  std::thread m_acceptThread;
+  ThreadPerClientServer m_clients;
 };
 
 }  // namespace skinlaser::sim

@@ -5,19 +5,16 @@
 // controller clock stands still), and on the primary interface only the controller's robot messages
 // (ControllerMessages). Text a client writes (URScript programs, plain commands) goes to the ScriptHost.
 // A client that does not read its stream within the send timeout is dropped, as a controller would.
-#include <atomic>
 #include <cstdint>
-#include <list>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 
 #include "devices/tcp_socket.hpp"
 #include "devices/ur_primary_protocol.hpp"
 #include "pipeline/error.hpp"
 #include "sim/script_host.hpp"
 #include "sim/sim_robot.hpp"
+#include "sim/thread_per_client_server.hpp"
 
 namespace skinlaser::sim {
 
@@ -37,29 +34,17 @@ class PrimaryServer {
 
   /// Closes the listener and every connection; joins all threads. Idempotent.
   void stop();
-  std::uint16_t port() const { return m_port; }
-  std::size_t clientCount() const;
+  std::uint16_t port() const { return m_clients.port(); }
+  std::size_t clientCount() const { return m_clients.clientCount(); }
 
  private:
-  PrimaryServer(devices::TcpListener listener, SimRobot& robot, ScriptHost& scripts, bool secondary);
-  void acceptLoop();
+  PrimaryServer(SimRobot& robot, ScriptHost& scripts, bool secondary);
   void serve(devices::TcpSocket socket);
-  void reapFinished();
 
-  struct Client {
-    std::thread thread;
-    std::atomic<bool> finished{false};
-  };
-
-  devices::TcpListener m_listener;
-  std::uint16_t m_port = 0;
   SimRobot& m_robot;
   ScriptHost& m_scripts;
   bool m_secondary;
-  std::atomic<bool> m_stop{false};
-  mutable std::mutex m_mutex;
-  std::list<Client> m_clients;
-  std::thread m_acceptThread;
+  ThreadPerClientServer m_clients;
 };
 
 }  // namespace skinlaser::sim
