@@ -243,6 +243,24 @@ const char* toString(SafetyMode mode) {
   return "UNKNOWN";
 }
 
+const char* toString(RuntimeState state) {
+  switch (state) {
+    case RuntimeState::Stopping:
+      return "STOPPING";
+    case RuntimeState::Stopped:
+      return "STOPPED";
+    case RuntimeState::Playing:
+      return "PLAYING";
+    case RuntimeState::Pausing:
+      return "PAUSING";
+    case RuntimeState::Paused:
+      return "PAUSED";
+    case RuntimeState::Resuming:
+      return "RESUMING";
+  }
+  return "UNKNOWN";
+}
+
 std::optional<RobotMode> parseRobotMode(std::string_view name) {
   for (const auto& n : kRobotModeNames) {
     if (name == n.name) return n.mode;

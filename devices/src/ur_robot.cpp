@@ -18,24 +18,6 @@ std::string outputRegister(const ur::ControlScriptParams& script, int index) {
 
 }  // namespace
 
-const char* toString(RuntimeState state) {
-  switch (state) {
-    case RuntimeState::Stopping:
-      return "STOPPING";
-    case RuntimeState::Stopped:
-      return "STOPPED";
-    case RuntimeState::Playing:
-      return "PLAYING";
-    case RuntimeState::Pausing:
-      return "PAUSING";
-    case RuntimeState::Paused:
-      return "PAUSED";
-    case RuntimeState::Resuming:
-      return "RESUMING";
-  }
-  return "UNKNOWN";
-}
-
 UrRobotParams urRobotParams(const CellConfig& config, int portOffset) {
   UrRobotParams p;
   p.host = config.robot.host;

@@ -278,15 +278,27 @@ Expected<void> UrRobot::stopL(double deceleration) {
 }
 
 Expected<void> UrRobot::setToolDigitalOut(int n, bool value) {
-  if (n < 0 || n > 1)
+  if (n < 0 || n > 1) {
     return makeError(ErrorCode::InvalidArgument,
                      "tool digital output " + std::to_string(n) + " does not exist (0 or 1)");
+  }
+  return setDigitalOut(ur::ControlCommand::SetToolDigitalOut, n, value, "set tool digital output");
+}
+
+Expected<void> UrRobot::setStandardDigitalOut(int n, bool value) {
+  if (n < 0 || n > 7) {
+    return makeError(ErrorCode::InvalidArgument, "digital output " + std::to_string(n) + " does not exist (0 to 7)");
+  }
+  return setDigitalOut(ur::ControlCommand::SetStandardDigitalOut, n, value, "set digital output");
+}
+
+Expected<void> UrRobot::setDigitalOut(ur::ControlCommand id, int n, bool value, const char* what) {
   Command c;
-  c.id = ur::ControlCommand::SetToolDigitalOut;
+  c.id = id;
   c.i0 = n;
   c.i1 = value ? 1 : 0;
   std::lock_guard command(m_commandMutex);
-  if (auto r = requireReady("set tool digital output"); !r) return r;
+  if (auto r = requireReady(what); !r) return r;
   // Keep the streaming target in the registers: a digital output does not end a servoL/speedL stream.
   {
     std::lock_guard write(m_writeMutex);
@@ -294,25 +306,7 @@ Expected<void> UrRobot::setToolDigitalOut(int n, bool value) {
   }
   auto s = issue(c);
   if (!s) return tl::unexpected(s.error());
-  return waitFor(*s, Wait::Done, m_params.commandTimeout, "set tool digital output");
-}
-
-Expected<void> UrRobot::setStandardDigitalOut(int n, bool value) {
-  if (n < 0 || n > 7)
-    return makeError(ErrorCode::InvalidArgument, "digital output " + std::to_string(n) + " does not exist (0 to 7)");
-  Command c;
-  c.id = ur::ControlCommand::SetStandardDigitalOut;
-  c.i0 = n;
-  c.i1 = value ? 1 : 0;
-  std::lock_guard command(m_commandMutex);
-  if (auto r = requireReady("set digital output"); !r) return r;
-  {
-    std::lock_guard write(m_writeMutex);
-    c.d = m_current.d;
-  }
-  auto s = issue(c);
-  if (!s) return tl::unexpected(s.error());
-  return waitFor(*s, Wait::Done, m_params.commandTimeout, "set digital output");
+  return waitFor(*s, Wait::Done, m_params.commandTimeout, what);
 }
 
 Expected<DigitalInputs> UrRobot::digitalInputs() const {

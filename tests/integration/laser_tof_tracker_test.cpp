@@ -98,7 +98,11 @@ TEST(LaserControl, ClientSetsParametersAndReadsStatus) {
   EXPECT_DOUBLE_EQ(s->params.repetitionRate, 5.0);
   EXPECT_EQ(s->state, LaserState::Standby);
   EXPECT_TRUE(s->interlockClosed);
-  EXPECT_GT(s->seq, 0u);
+  // The status sequence advances with the laser's cycles (the first status may precede the first cycle).
+  EXPECT_TRUE(waitFor([&] {
+    auto later = client.status();
+    return later && later->seq > s->seq;
+  }));
 
   auto refused = client.set(LaserParamKey::EnergyJ, 5.0);  // above the device's 2 J
   ASSERT_FALSE(refused.has_value());

@@ -100,31 +100,43 @@ TEST(UrRobotSim, StreamsAStraightLineWithTheToolAlongTheNormal) {
   EXPECT_NE(refused.error().message.find("not started"), std::string::npos) << refused.error().message;
 }
 
-TEST(UrRobotSim, WatchdogStopsTheRobotWhenTheHostStopsWriting) {
-  test::SimProcess sim;
-  ASSERT_TRUE(sim.ready()) << sim.output();
-  devices::UrRobotParams params = paramsFor(sim);
-  test::TcpProxy proxy("127.0.0.1", static_cast<std::uint16_t>(params.ports.rtde));
-  params.ports.rtde = proxy.port();
-  auto robot = connectRobot(params);
-  ASSERT_TRUE(robot);
-  prepare(*robot);
-  if (HasFatalFailure()) return;
+/// The robot's RTDE link runs through a relay the test can silence or cut; the other links are direct.
+class UrRobotThroughRelay : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(sim.ready()) << sim.output();
+    devices::UrRobotParams params = paramsFor(sim);
+    proxy = std::make_unique<test::TcpProxy>("127.0.0.1", static_cast<std::uint16_t>(params.ports.rtde));
+    params.ports.rtde = proxy->port();
+    robot = connectRobot(params);
+    ASSERT_TRUE(robot);
+    prepare(*robot);
+  }
 
-  Pose target = lineStart();
-  target.translation() += kLineLength * kLineDirection;
-  ASSERT_TRUE(robot->moveL(target, kLineSpeed, 0.5, true));
-  std::this_thread::sleep_for(1s);
+  /// Starts an asynchronous moveL to the line's end at 40 mm/s and lets it run for `running`.
+  void startLineMove(std::chrono::milliseconds running) {
+    ASSERT_TRUE(robot->moveL(test::lineEnd(), kLineSpeed, 0.5, true));
+    std::this_thread::sleep_for(running);
+  }
+
+  test::SimProcess sim;
+  std::unique_ptr<test::TcpProxy> proxy;
+  std::unique_ptr<UrRobot> robot;
+};
+
+TEST_F(UrRobotThroughRelay, WatchdogStopsTheRobotWhenTheHostStopsWriting) {
+  startLineMove(1s);
+  if (HasFatalFailure()) return;
   const UrRobotState moving = robot->state();
   EXPECT_GT(std::abs(moving.tcpSpeed[1]), 0.5 * kLineSpeed);
 
   // The host "dies": its RTDE writes no longer reach the controller (the state stream still comes back).
-  proxy.silenceClient();
+  proxy->silenceClient();
   auto running = [&] { return robot->state().controlProgramRunning(); };
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   while (running() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
   const UrRobotState halted = robot->state();
-  EXPECT_FALSE(halted.controlProgramRunning()) << devices::toString(halted.runtimeState);
+  EXPECT_FALSE(halted.controlProgramRunning()) << devices::ur::toString(halted.runtimeState);
   std::this_thread::sleep_for(500ms);
   const UrRobotState later = robot->state();
   const double travelled = (later.T_B_E.translation() - lineStart().translation()).dot(kLineDirection);
@@ -259,22 +271,10 @@ TEST(UrRobotSim, LaserFiresThroughTheRobotsToolOutputsAndTheSimulatorLogsThePose
   }
 }
 
-TEST(UrRobotSim, DroppedRtdeLinkIsReportedAndReconnectDoesNotResume) {
-  test::SimProcess sim;
-  ASSERT_TRUE(sim.ready()) << sim.output();
-  devices::UrRobotParams params = paramsFor(sim);
-  test::TcpProxy proxy("127.0.0.1", static_cast<std::uint16_t>(params.ports.rtde));
-  params.ports.rtde = proxy.port();
-  auto robot = connectRobot(params);
-  ASSERT_TRUE(robot);
-  prepare(*robot);
+TEST_F(UrRobotThroughRelay, DroppedRtdeLinkIsReportedAndReconnectDoesNotResume) {
+  startLineMove(500ms);
   if (HasFatalFailure()) return;
-
-  Pose target = lineStart();
-  target.translation() += kLineLength * kLineDirection;
-  ASSERT_TRUE(robot->moveL(target, kLineSpeed, 0.5, true));
-  std::this_thread::sleep_for(500ms);
-  proxy.cut();  // the cable is pulled
+  proxy->cut();  // the cable is pulled
 
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   while (!robot->state().stale && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);

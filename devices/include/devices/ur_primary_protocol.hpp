@@ -90,9 +90,20 @@ enum class SafetyMode : std::uint8_t {
   SystemThreePositionEnablingStop = 13,
 };
 
+/// RTDE runtime_state (UR's numbering).
+enum class RuntimeState : std::uint32_t {
+  Stopping = 0,
+  Stopped = 1,
+  Playing = 2,
+  Pausing = 3,
+  Paused = 4,
+  Resuming = 5
+};
+
 /// UR's spelling, e.g. "RUNNING", "POWER_OFF" (as the dashboard prints it); "UNKNOWN" otherwise.
 const char* toString(RobotMode mode);
 const char* toString(SafetyMode mode);
+const char* toString(RuntimeState state);
 std::optional<RobotMode> parseRobotMode(std::string_view name);
 std::optional<SafetyMode> parseSafetyMode(std::string_view name);
 

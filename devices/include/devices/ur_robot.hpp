@@ -39,16 +39,7 @@
 
 namespace skinlaser::devices {
 
-/// RTDE runtime_state (UR's numbering).
-enum class RuntimeState : std::uint32_t {
-  Stopping = 0,
-  Stopped = 1,
-  Playing = 2,
-  Pausing = 3,
-  Paused = 4,
-  Resuming = 5
-};
-const char* toString(RuntimeState state);
+using ur::RuntimeState;
 
 struct UrRobotParams {
   std::string host = "127.0.0.1";
@@ -174,6 +165,7 @@ class UrRobot : public RobotIo {
   Expected<void> waitFor(std::int32_t seq, Wait wait, std::chrono::milliseconds timeout, const char* what);
   Expected<void> sendLocked();
   Expected<void> requireReady(const char* what) const;
+  Expected<void> setDigitalOut(ur::ControlCommand id, int n, bool value, const char* what);
   void keepaliveLoop();
   void startKeepalive();
   void stopKeepalive();

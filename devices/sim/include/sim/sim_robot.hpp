@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "devices/ur_primary_protocol.hpp"
 #include "pipeline/error.hpp"
 #include "pipeline/transform.hpp"
 #include "pipeline/ur5_kinematics.hpp"
@@ -20,38 +21,10 @@ namespace skinlaser::sim {
 using Joints = std::array<double, 6>;
 using Twist = std::array<double, 6>;  ///< [vx vy vz wx wy wz] in the base frame, m/s and rad/s
 
-// Enumerations with UR's numeric values (RTDE guide, URCL ur/datatypes.h).
-enum class RobotMode : std::int32_t {
-  NoController = -1,
-  Disconnected = 0,
-  ConfirmSafety = 1,
-  Booting = 2,
-  PowerOff = 3,
-  PowerOn = 4,
-  Idle = 5,
-  Backdrive = 6,
-  Running = 7,
-  UpdatingFirmware = 8
-};
-enum class SafetyMode : std::int32_t {
-  Normal = 1,
-  Reduced = 2,
-  ProtectiveStop = 3,
-  Recovery = 4,
-  SafeguardStop = 5,
-  SystemEmergencyStop = 6,
-  RobotEmergencyStop = 7,
-  Violation = 8,
-  Fault = 9
-};
-enum class RuntimeState : std::uint32_t {
-  Stopping = 0,
-  Stopped = 1,
-  Playing = 2,
-  Pausing = 3,
-  Paused = 4,
-  Resuming = 5
-};
+// UR's robot, safety and runtime modes, with UR's numbers (the drivers' own enumerations).
+using devices::ur::RobotMode;
+using devices::ur::RuntimeState;
+using devices::ur::SafetyMode;
 
 /// Controller I/O and the general-purpose registers RTDE exposes (indices as UR numbers them).
 struct IoState {
