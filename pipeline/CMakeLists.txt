@@ -17,11 +17,15 @@ add_library(skinlaser_pipeline
   src/mesh_sampling.cpp
   src/face_landmarks.cpp
   src/assets.cpp
+  src/point_index.cpp
+  src/coverage.cpp
 )
 add_library(skinlaser::pipeline ALIAS skinlaser_pipeline)
 target_include_directories(skinlaser_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skinlaser_pipeline
   PUBLIC Eigen3::Eigen tl::expected skinlaser::options
-  PRIVATE ${OpenCV_LIBS} assimp::assimp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX dlib::dlib liblzf::liblzf PkgConfig::TOMLPP)
+  PRIVATE ${PCL_KDTREE_LIBRARIES} ${PCL_COMMON_LIBRARIES} ${OpenCV_LIBS} assimp::assimp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX dlib::dlib liblzf::liblzf PkgConfig::TOMLPP)
 set_source_files_properties(src/assets.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKINLASER_BUILD_ASSET_DIR=\"${SKINLASER_ASSET_DIR}\";SKINLASER_INSTALL_ASSET_DIR=\"${CMAKE_INSTALL_PREFIX}/share/skinlaser\"")
+# PCL headers only in src/point_index.cpp (and later the registration steps).
+target_include_directories(skinlaser_pipeline SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

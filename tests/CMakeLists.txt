@@ -121,3 +121,6 @@ endif()
 laser_add_test(cell_layout_test
   SOURCES unit/cell_layout_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
+laser_add_test(coverage_test
+  SOURCES unit/coverage_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)
