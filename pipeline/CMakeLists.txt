@@ -20,6 +20,7 @@ add_library(skinlaser_pipeline
   src/point_index.cpp
   src/coverage.cpp
   src/tool_pose.cpp
+  src/face_regions.cpp
 )
 add_library(skinlaser::pipeline ALIAS skinlaser_pipeline)
 target_include_directories(skinlaser_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

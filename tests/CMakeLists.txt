@@ -127,3 +127,7 @@ laser_add_test(coverage_test
 laser_add_test(tool_pose_test
   SOURCES unit/tool_pose_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
+laser_add_test(face_regions_test
+  SOURCES unit/face_regions_test.cpp
+  LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS unit)
+add_dependencies(face_regions_test skinlaser_assets)

@@ -1,0 +1,226 @@
+#include "pipeline/face_regions.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace skinlaser {
+
+namespace {
+
+const std::array<const char*, 8> kNames = {"none",      "left_cheek", "left_jaw", "right_cheek",
+                                           "right_jaw", "forehead",   "nose",     "upper_lip"};
+
+Eigen::Vector2d meanOf(const Landmarks2d& l, int first, int last) {
+  Eigen::Vector2d m = Eigen::Vector2d::Zero();
+  for (int i = first; i <= last; ++i) m += l[static_cast<std::size_t>(i)];
+  return m / static_cast<double>(last - first + 1);
+}
+
+double signedArea(std::span<const Eigen::Vector2d> poly) {
+  double a = 0;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    a += poly[j].x() * poly[i].y() - poly[i].x() * poly[j].y();
+  }
+  return 0.5 * a;
+}
+
+struct PreparedPolygon {
+  std::vector<Eigen::Vector2d> vertices;
+  Eigen::Vector2d lo, hi;
+};
+
+}  // namespace
+
+const char* toString(FaceRegion region) {
+  const auto i = static_cast<std::size_t>(region);
+  return i < kNames.size() ? kNames[i] : "unknown";
+}
+
+std::optional<FaceRegion> parseFaceRegion(std::string_view name) {
+  for (std::size_t i = 1; i < kNames.size(); ++i) {
+    if (name == kNames[i]) return static_cast<FaceRegion>(i);
+  }
+  return std::nullopt;
+}
+
+const std::array<FaceRegionOutline, 7>& faceRegionTable() {
+  // Indices are dlib's (iBUG 300-W, 0-based), as seen in the image: 0-16 jaw line from the image's left
+  // (the patient's right), 17-21 / 22-26 brows, 27-30 nose bridge, 31-35 under the nose, 36-41 / 42-47
+  // eyes, 48-59 outer lip contour (48 and 54 the mouth corners), 60-67 inner lip contour.
+  static const std::array<FaceRegionOutline, 7> table = {{
+      {FaceRegion::LeftCheek,
+       {15, 14, 13, 12, 54, 35, 42, 47, 46, 45},
+       "jaw line 15-12, mouth corner 54, nose wing 35, inner eye corner 42, lower eyelid 47-45"},
+      {FaceRegion::LeftJaw, {12, 11, 10, 9, 8, 57, 56, 55, 54}, "jaw line 12-8, lower lip contour 57-54"},
+      {FaceRegion::RightCheek,
+       {1, 2, 3, 4, 48, 31, 39, 40, 41, 36},
+       "jaw line 1-4, mouth corner 48, nose wing 31, inner eye corner 39, lower eyelid 40-36"},
+      {FaceRegion::RightJaw, {4, 5, 6, 7, 8, 57, 58, 59, 48}, "jaw line 4-8, lower lip contour 57-48"},
+      {FaceRegion::Forehead,
+       {17, 18, 19, 20, 21, 22, 23, 24, 25, 26},
+       "the brow points 17-26 moved up (from the chin 8 towards the nasion 27) by browMargin x the eye "
+       "distance (lower edge), and by that plus foreheadHeight x the nasion-chin distance (upper edge)"},
+      {FaceRegion::Nose, {27, 42, 35, 34, 33, 32, 31, 39}, "nasion 27, inner eye corners 42 / 39, nose wings 35-31"},
+      {FaceRegion::UpperLip,
+       {31, 32, 33, 34, 35, 54, 53, 52, 51, 50, 49, 48},
+       "under the nose 31-35, upper lip contour 54-48"},
+  }};
+  return table;
+}
+
+Expected<std::vector<Eigen::Vector2d>> faceRegionPolygon(FaceRegion region, const Landmarks2d& landmarks,
+                                                         const FaceRegionParams& params) {
+  if (region == FaceRegion::None) return makeError(ErrorCode::InvalidArgument, "no polygon for region 'none'");
+  for (const Eigen::Vector2d& p : landmarks) {
+    if (!p.allFinite()) return makeError(ErrorCode::InvalidArgument, "face landmarks are not finite");
+  }
+  const double eyeDistance = (meanOf(landmarks, 36, 41) - meanOf(landmarks, 42, 47)).norm();
+  const Eigen::Vector2d chinToNasion = landmarks[27] - landmarks[8];
+  if (eyeDistance < 2.0 || chinToNasion.norm() < 2.0) {
+    return makeError(ErrorCode::Degenerate, std::string(toString(region)) +
+                                                ": degenerate face landmarks (eye distance " +
+                                                std::to_string(eyeDistance) + " px)");
+  }
+  const FaceRegionOutline& row = faceRegionTable()[static_cast<std::size_t>(region) - 1];
+  std::vector<Eigen::Vector2d> poly;
+  if (region == FaceRegion::Forehead) {
+    const Eigen::Vector2d up = chinToNasion.normalized();
+    const double low = params.browMargin * eyeDistance;
+    const double high = low + params.foreheadHeight * chinToNasion.norm();
+    for (int i : row.landmarks) poly.push_back(landmarks[static_cast<std::size_t>(i)] + low * up);
+    for (auto it = row.landmarks.rbegin(); it != row.landmarks.rend(); ++it) {
+      poly.push_back(landmarks[static_cast<std::size_t>(*it)] + high * up);
+    }
+  } else {
+    for (int i : row.landmarks) poly.push_back(landmarks[static_cast<std::size_t>(i)]);
+  }
+  if (std::abs(signedArea(poly)) < 0.01 * eyeDistance * eyeDistance) {
+    return makeError(ErrorCode::Degenerate, std::string(toString(region)) +
+                                                ": the landmarks give a polygon without area (degenerate landmarks)");
+  }
+  return poly;
+}
+
+bool insidePolygon(std::span<const Eigen::Vector2d> polygon, const Eigen::Vector2d& p) {
+  bool inside = false;
+  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Eigen::Vector2d& a = polygon[i];
+    const Eigen::Vector2d& b = polygon[j];
+    if ((a.y() > p.y()) != (b.y() > p.y())) {
+      const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
+      if (p.x() < x) inside = !inside;
+    }
+  }
+  return inside;
+}
+
+Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, const Landmarks2d& landmarks,
+                                         const FrontalView& view, const SegmentationParams& params) {
+  const CameraIntrinsics& K = view.intrinsics;
+  if (!K.valid()) return makeError(ErrorCode::InvalidArgument, "segmentation: invalid camera intrinsics");
+  if (params.depthCell < 1 || !(params.depthTolerance >= 0)) {
+    return makeError(ErrorCode::InvalidArgument, "segmentation: depth cell must be >= 1 px and tolerance >= 0");
+  }
+  SegmentationResult out;
+  out.labels.assign(points.size(), FaceRegion::None);
+
+  std::array<std::optional<PreparedPolygon>, 8> polygons;
+  int built = 0;
+  for (FaceRegion r : kFaceRegions) {
+    const auto i = static_cast<std::size_t>(r);
+    auto poly = faceRegionPolygon(r, landmarks, params.regions);
+    if (!poly) {
+      out.regionErrors[i] = poly.error();
+      continue;
+    }
+    PreparedPolygon p;
+    p.vertices = std::move(*poly);
+    p.lo = p.hi = p.vertices.front();
+    for (const Eigen::Vector2d& v : p.vertices) {
+      p.lo = p.lo.cwiseMin(v);
+      p.hi = p.hi.cwiseMax(v);
+    }
+    out.polygons[i] = p.vertices;
+    polygons[i] = std::move(p);
+    ++built;
+  }
+  if (built == 0) return makeError(ErrorCode::Degenerate, "segmentation: no region polygon could be built");
+
+  // Project every point into the frontal view (eq. 4) and build a coarse z-buffer from the cloud itself.
+  const Pose T_C_W = view.T_W_C.inverse();
+  const Eigen::Vector3d camera = view.T_W_C.translation();
+  const int cell = params.depthCell;
+  const int gw = K.width / cell + 1, gh = K.height / cell + 1;
+  std::vector<float> zbuf(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh),
+                          std::numeric_limits<float>::infinity());
+  std::vector<Eigen::Vector2d> uv(points.size());
+  std::vector<float> depth(points.size(), -1.0f);
+  std::vector<int> cellOf(points.size(), -1);
+  std::size_t finite = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d x = points[i].x.cast<double>();
+    if (!x.allFinite()) continue;
+    ++finite;
+    const Eigen::Vector3d c = T_C_W * x;
+    if (c.z() <= 1e-6) continue;
+    uv[i] = K.project(c);
+    if (uv[i].x() < 0 || uv[i].y() < 0 || uv[i].x() >= K.width || uv[i].y() >= K.height) continue;
+    const int gi = static_cast<int>(uv[i].y()) / cell * gw + static_cast<int>(uv[i].x()) / cell;
+    cellOf[i] = gi;
+    depth[i] = static_cast<float>(c.z());
+    zbuf[static_cast<std::size_t>(gi)] = std::min(zbuf[static_cast<std::size_t>(gi)], depth[i]);
+  }
+  if (finite == 0) return makeError(ErrorCode::Degenerate, "segmentation: the cloud has no finite point");
+
+  std::array<std::size_t, 8> counts{};
+  std::size_t hidden = 0;
+#pragma omp parallel
+  {
+    std::array<std::size_t, 8> local{};
+    std::size_t localHidden = 0;
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(points.size()); ++si) {
+      const auto i = static_cast<std::size_t>(si);
+      if (cellOf[i] < 0) continue;
+      const SurfacePoint& p = points[i];
+      bool visible = depth[i] <= zbuf[static_cast<std::size_t>(cellOf[i])] + static_cast<float>(params.depthTolerance);
+      if (visible && p.n.allFinite() && p.n.squaredNorm() > 0.25f) {
+        visible = p.n.cast<double>().dot(camera - p.x.cast<double>()) > 0;  // faces the camera
+      }
+      if (!visible) {
+        ++localHidden;
+        continue;
+      }
+      for (FaceRegion r : kFaceRegions) {
+        const auto& poly = polygons[static_cast<std::size_t>(r)];
+        if (!poly) continue;
+        const Eigen::Vector2d& q = uv[i];
+        if (q.x() < poly->lo.x() || q.y() < poly->lo.y() || q.x() > poly->hi.x() || q.y() > poly->hi.y()) continue;
+        if (insidePolygon(poly->vertices, q)) {
+          out.labels[i] = r;
+          ++local[static_cast<std::size_t>(r)];
+          break;
+        }
+      }
+    }
+#pragma omp critical
+    {
+      for (std::size_t k = 0; k < counts.size(); ++k) counts[k] += local[k];
+      hidden += localHidden;
+    }
+  }
+  out.counts = counts;
+  out.hidden = hidden;
+  for (FaceRegion r : kFaceRegions) {
+    const auto i = static_cast<std::size_t>(r);
+    if (!out.regionErrors[i] && counts[i] == 0) {
+      out.regionErrors[i] =
+          Error{ErrorCode::NotFound, std::string(toString(r)) + ": no visible point of the cloud falls in this region"};
+    }
+  }
+  return out;
+}
+
+}  // namespace skinlaser
