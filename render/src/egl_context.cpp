@@ -2,6 +2,10 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -97,6 +101,28 @@ Expected<OpenedDisplay> openDisplay() {
   return makeError(ErrorCode::Unsupported, "no EGL display for headless rendering: " + tried);
 }
 
+// Software rasterisers (Mesa llvmpipe) allocate each frame's binned scene on the heap (tens of MB for
+// a dense head) and free it when the frame is done. With glibc's default, adaptive thresholds that
+// memory can go back to the system every frame and be faulted in again on the next one, which on a
+// virtual machine costs several times the rendering itself. Freed heap memory is kept mapped instead
+// (up to kRetainedHeap at the top of the heap; blocks below the maximum mmap threshold come from the
+// heap). Process-wide, set once, only when the renderer is a software one.
+constexpr int kRetainedHeap = 256 << 20;
+
+void keepHeapMappedForSoftwareRendering() {
+#if defined(__GLIBC__)
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    if (renderer == nullptr ||
+        (std::strstr(renderer, "llvmpipe") == nullptr && std::strstr(renderer, "softpipe") == nullptr))
+      return;
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, kRetainedHeap);
+  });
+#endif
+}
+
 class EglContext final : public RenderContext {
  public:
   EglContext(EGLDisplay display, EGLContext context, EGLSurface surface, std::string platform)
@@ -185,6 +211,7 @@ Expected<std::unique_ptr<RenderContext>> createHeadlessContext() {
 
   auto result = std::make_unique<EglContext>(display, context, surface, opened->platform);
   if (auto current = result->makeCurrent(); !current) return tl::unexpected(current.error());
+  keepHeapMappedForSoftwareRendering();
   // Drain errors left by context creation, so that the first check of the caller is its own.
   for (int i = 0; i < 8 && glGetError() != GL_NO_ERROR; ++i) {
   }

@@ -121,13 +121,28 @@ Expected<void> OffscreenTarget::resolve() {
   return gl::checkError("resolving the offscreen framebuffer");
 }
 
-Expected<Image8> OffscreenTarget::readColor() {
+Expected<void> OffscreenTarget::readPixels(GLenum format, GLenum type, void* data, const char* what) {
   if (auto ok = resolve(); !ok) return tl::unexpected(ok.error());
-  Image8 image(m_width, m_height, 4);
-  glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, m_width, m_height, GL_RGBA, GL_UNSIGNED_BYTE, image.data.data());
+  if (format != GL_DEPTH_COMPONENT) glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(0, 0, m_width, m_height, format, type, data);
   glBindFramebuffer(GL_FRAMEBUFFER, m_impl->framebuffer);
-  if (auto ok = gl::checkError("glReadPixels(colour)"); !ok) return tl::unexpected(ok.error());
+  return gl::checkError(what);
+}
+
+Expected<void> OffscreenTarget::readColorBottomUp(std::vector<std::uint8_t>& rgba) {
+  rgba.resize(std::size_t(m_width) * m_height * 4);
+  return readPixels(GL_RGBA, GL_UNSIGNED_BYTE, rgba.data(), "glReadPixels(colour)");
+}
+
+Expected<void> OffscreenTarget::readDepthBufferBottomUp(std::vector<float>& depth) {
+  depth.resize(std::size_t(m_width) * m_height);
+  return readPixels(GL_DEPTH_COMPONENT, GL_FLOAT, depth.data(), "glReadPixels(depth)");
+}
+
+Expected<Image8> OffscreenTarget::readColor() {
+  Image8 image(m_width, m_height, 4);
+  if (auto ok = readPixels(GL_RGBA, GL_UNSIGNED_BYTE, image.data.data(), "glReadPixels(colour)"); !ok)
+    return tl::unexpected(ok.error());
   // GL's first row is the bottom one.
   const std::size_t rowBytes = std::size_t(m_width) * 4;
   for (int y = 0; y < m_height / 2; ++y)
@@ -136,16 +151,13 @@ Expected<Image8> OffscreenTarget::readColor() {
 }
 
 Expected<std::vector<float>> OffscreenTarget::readDepthBuffer() {
-  if (auto ok = resolve(); !ok) return tl::unexpected(ok.error());
-  std::vector<float> raw(std::size_t(m_width) * m_height);
-  glReadPixels(0, 0, m_width, m_height, GL_DEPTH_COMPONENT, GL_FLOAT, raw.data());
-  glBindFramebuffer(GL_FRAMEBUFFER, m_impl->framebuffer);
-  if (auto ok = gl::checkError("glReadPixels(depth)"); !ok) return tl::unexpected(ok.error());
-  std::vector<float> flipped(raw.size());
-  for (int y = 0; y < m_height; ++y)
-    std::copy_n(raw.begin() + std::ptrdiff_t(y) * m_width, m_width,
-                flipped.begin() + std::ptrdiff_t(m_height - 1 - y) * m_width);
-  return flipped;
+  std::vector<float> raw;
+  if (auto ok = readDepthBufferBottomUp(raw); !ok) return tl::unexpected(ok.error());
+  const std::size_t w = std::size_t(m_width);
+  for (int y = 0; y < m_height / 2; ++y)
+    std::swap_ranges(raw.begin() + std::ptrdiff_t(y * w), raw.begin() + std::ptrdiff_t((y + 1) * w),
+                     raw.begin() + std::ptrdiff_t((m_height - 1 - y) * w));
+  return raw;
 }
 
 Expected<DepthImage> OffscreenTarget::readDepth(float nearPlane, float farPlane) {

@@ -1,7 +1,11 @@
 #include "sim/sim_camera_renderer.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <system_error>
+#include <thread>
+#include <vector>
 
 #include "render/camera.hpp"
 #include "render/drawables.hpp"
@@ -13,6 +17,9 @@ struct SimCameraRenderer::Impl {
   SimCameraParams params;
   render::OffscreenTarget target;
   render::MeshDrawable mesh;
+  // Readback buffers, kept from frame to frame.
+  std::vector<std::uint8_t> rgba;
+  std::vector<float> depthBuffer;
 };
 
 Expected<void> validate(const SimCameraParams& p) {
@@ -65,18 +72,37 @@ Expected<SimRgbdImages> SimCameraRenderer::render(const Pose& T_B_C, const Pose&
   render::MeshStyle style;
   style.ambient = p.ambient;
   if (auto ok = m_impl->mesh.draw(view, style); !ok) return tl::unexpected(ok.error());
-  auto rgba = m_impl->target.readColor();
-  if (!rgba) return tl::unexpected(rgba.error());
-  auto depth = m_impl->target.readDepth(p.nearPlane, p.farPlane);
-  if (!depth) return tl::unexpected(depth.error());
+  if (auto ok = m_impl->target.readColorBottomUp(m_impl->rgba); !ok) return tl::unexpected(ok.error());
+  if (auto ok = m_impl->target.readDepthBufferBottomUp(m_impl->depthBuffer); !ok) return tl::unexpected(ok.error());
 
+  // Colour on a helper thread while this one does depth (each is deterministic on its own); GL rows
+  // count from the bottom.
+  const std::size_t W = std::size_t(K.width), H = std::size_t(K.height);
   SimRgbdImages out;
-  out.color = Image8(K.width, K.height, 3);
-  for (std::size_t i = 0, n = std::size_t(K.width) * K.height; i < n; ++i)
-    for (int c = 0; c < 3; ++c) out.color.data[i * 3 + c] = rgba->data[i * 4 + c];
-  addColorNoise(out.color, p.colorNoiseSigma, seed);
-  out.trueDepth = std::move(depth->data);
+  const auto colour = [&] {
+    out.color = Image8(K.width, K.height, 3);
+    for (std::size_t y = 0; y < H; ++y) {
+      const std::uint8_t* src = m_impl->rgba.data() + (H - 1 - y) * W * 4;
+      std::uint8_t* dst = out.color.data.data() + y * W * 3;
+      for (std::size_t x = 0; x < W; ++x)
+        for (std::size_t c = 0; c < 3; ++c) dst[x * 3 + c] = src[x * 4 + c];
+    }
+    addColorNoise(out.color, p.colorNoiseSigma, seed);
+  };
+  std::jthread helper;
+  try {
+    helper = std::jthread(colour);
+  } catch (const std::system_error&) {
+    colour();
+  }
+  out.trueDepth.resize(W * H);
+  for (std::size_t y = 0; y < H; ++y) {
+    const float* d = m_impl->depthBuffer.data() + (H - 1 - y) * W;
+    float* z = out.trueDepth.data() + y * W;
+    for (std::size_t x = 0; x < W; ++x) z[x] = render::linearDepth(d[x], p.nearPlane, p.farPlane);
+  }
   out.depth = applyDepthSensorModel(out.trueDepth, K, p.depth, seed);
+  if (helper.joinable()) helper.join();
   return out;
 }
 

@@ -59,6 +59,11 @@ struct MeshStyle {
   float ambient = 0.3f;
   bool useTexture = true;              ///< texture when the mesh has one and UVs
   Rgb defaultColor = {200, 200, 200};  ///< when there is neither texture nor vertex colours
+  /// Skip the faces turned away from the camera where that cannot change the image: the mesh is closed
+  /// (MeshDrawable::closed()) and lies wholly in front of the near plane. Runs of triangles that face
+  /// away as a whole are not even submitted. Halves the work or more for dense heads. Assumes that the
+  /// surface does not pass through itself; turn off to draw every face.
+  bool cullHiddenFaces = true;
 };
 
 class MeshDrawable {
@@ -72,6 +77,10 @@ class MeshDrawable {
   ~MeshDrawable();
 
   std::size_t triangleCount() const;
+  /// Whether the triangles form closed, consistently oriented surfaces (coincident vertices, e.g. at
+  /// texture seams, joined): every edge is shared by two triangles that run through it in opposite
+  /// directions.
+  bool closed() const;
   void setModelMatrix(const Eigen::Matrix4f& model);
   Expected<void> draw(const ViewParams& view, const MeshStyle& style = {}) const;
 

@@ -53,11 +53,16 @@ class OffscreenTarget {
   Expected<DepthImage> readDepth(float nearPlane, float farPlane);
   /// Raw depth-buffer values in [0, 1], top row first.
   Expected<std::vector<float>> readDepthBuffer();
+  /// Readback into caller storage (resized to width * height pixels, so a buffer kept from frame to
+  /// frame is not reallocated), in GL row order: bottom row first. Colour is RGBA.
+  Expected<void> readColorBottomUp(std::vector<std::uint8_t>& rgba);
+  Expected<void> readDepthBufferBottomUp(std::vector<float>& depth);
 
  private:
   struct Impl;
   OffscreenTarget(int width, int height, int samples, std::unique_ptr<Impl> impl);
   Expected<void> resolve();
+  Expected<void> readPixels(unsigned format, unsigned type, void* data, const char* what);
 
   int m_width = 0;
   int m_height = 0;

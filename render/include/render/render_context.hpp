@@ -25,6 +25,8 @@ class RenderContext {
 /// Creates a headless OpenGL 3.3 core context through EGL and makes it current. Display, tried in
 /// order: EGL_MESA_platform_surfaceless, EGL_EXT_platform_device (first device, or the index in the
 /// environment variable LASER_EGL_DEVICE), the default display. Rendering goes to an OffscreenTarget.
+/// With a software renderer (llvmpipe) on glibc, the first context also tells the allocator to keep
+/// freed heap memory mapped (process-wide): the renderer reallocates its per-frame memory every frame.
 Expected<std::unique_ptr<RenderContext>> createHeadlessContext();
 
 }  // namespace skinlaser::render

@@ -47,6 +47,7 @@ class SimCameraRenderer {
 
   const SimCameraParams& params() const;
   /// Renders the head at T_B_H seen from T_B_C; noise is seeded with `seed` (same seed, same frame).
+  /// The colour image is finished on a helper thread while the calling one runs the depth model.
   Expected<SimRgbdImages> render(const Pose& T_B_C, const Pose& T_B_H, std::uint64_t seed);
 
  private:
