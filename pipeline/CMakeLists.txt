@@ -21,6 +21,7 @@ add_library(skinlaser_pipeline
   src/coverage.cpp
   src/tool_pose.cpp
   src/face_regions.cpp
+  src/shot_layout.cpp
 )
 add_library(skinlaser::pipeline ALIAS skinlaser_pipeline)
 target_include_directories(skinlaser_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -131,3 +131,6 @@ laser_add_test(face_regions_test
   SOURCES unit/face_regions_test.cpp
   LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS unit)
 add_dependencies(face_regions_test skinlaser_assets)
+laser_add_test(shot_layout_test
+  SOURCES unit/shot_layout_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "pipeline/point_index.hpp"
+#include "pipeline/surface_distance.hpp"
 
 namespace skinlaser {
 
@@ -95,7 +96,8 @@ Expected<CoverageResult> evaluateCoverage(std::span<const SurfacePoint> region, 
     area += a;
     int hits = 0;
     for (const Neighbor& nb : index.withinRadius(x, r)) {
-      if (shots[nb.index].normal.dot(n) > 0) ++hits;
+      const ShotDisk& s = shots[nb.index];
+      if (s.normal.dot(n) > 0 && surfaceDistance(s.position, s.normal, x, n) <= r) ++hits;
     }
     if (hits >= 1) covered += a;
     if (hits >= 2) overlapped += a;

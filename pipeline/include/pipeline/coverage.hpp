@@ -1,9 +1,8 @@
 #pragma once
 // How well a set of laser shots covers a region of skin. Each shot is a disk of the spot diameter on the
 // surface, centred at the shot position; a surface point is inside a shot when its distance to the centre
-// is at most the spot radius and it faces the same way as the shot (normals within 90 degrees; this keeps a
-// disk on one side of a thin feature). Distances are chords: on skin (curvature radius >= 10 mm) a 2 mm
-// chord differs from the distance along the surface by less than 0.2 %. Areas are surface areas: every
+// along the surface (surface_distance.hpp) is at most the spot radius and it faces the same way as the
+// shot (normals within 90 degrees; this keeps a disk on one side of a thin feature). Areas are surface areas: every
 // region point carries the area it stands for (given, or estimated from its k nearest neighbours), so a
 // sloped or curved region counts its true area, not its projection.
 #include <Eigen/Core>

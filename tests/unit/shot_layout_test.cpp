@@ -1,0 +1,154 @@
+// Shot layouts: the paper's flat 47 x 47 mm patch with a 4 mm spot (s-path 121 shots / 68.8 %, hex 143 /
+// 81.3 %, no overlap), S order, a curved patch, a concave region and bad inputs.
+#include "pipeline/shot_layout.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "pipeline/coverage.hpp"
+
+using namespace skinlaser;
+
+namespace {
+
+SurfacePoint point(const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
+  SurfacePoint p;
+  p.x = x.cast<float>();
+  p.n = n.normalized().cast<float>();
+  return p;
+}
+
+struct Patch {
+  std::vector<SurfacePoint> points;
+  std::vector<double> areas;
+};
+
+Patch flatPatch(double side, double step) {
+  Patch p;
+  const int n = static_cast<int>(std::lround(side / step));
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      p.points.push_back(point({(i + 0.5) * step, (j + 0.5) * step, 0.0}, Eigen::Vector3d::UnitZ()));
+      p.areas.push_back(step * step);
+    }
+  }
+  return p;
+}
+
+std::vector<ShotDisk> disks(const RegionShotLayout& layout) {
+  std::vector<ShotDisk> out;
+  for (const LayoutShot& s : layout.shots) out.push_back({s.position, s.normal});
+  return out;
+}
+
+}  // namespace
+
+TEST(ShotLayout, PapersPatchSPathGives121ShotsAnd69Percent) {
+  const Patch patch = flatPatch(0.047, 0.00025);
+  ShotLayoutParams params;
+  params.pattern = ShotPattern::SPath;
+  auto layout = layoutShots(patch.points, {}, params);
+  ASSERT_TRUE(layout) << layout.error().message;
+  EXPECT_EQ(layout->shots.size(), 121u);
+  EXPECT_EQ(layout->rejectedSpacing, 0u);
+  const Patch fine = flatPatch(0.047, 0.0001);  // scored on a finer sampling than the one planned on
+  auto c = evaluateCoverage(fine.points, disks(*layout), {0.004}, fine.areas);
+  ASSERT_TRUE(c);
+  EXPECT_NEAR(c->coveredFraction, 0.688, 0.005);
+  EXPECT_EQ(c->overlapFraction, 0.0);
+  for (const LayoutShot& s : layout->shots) {  // every disk inside the patch
+    EXPECT_GE(s.position.x(), 0.002 - 1e-6);
+    EXPECT_LE(s.position.x(), 0.045 + 1e-6);
+    EXPECT_GE(s.position.y(), 0.002 - 1e-6);
+    EXPECT_LE(s.position.y(), 0.045 + 1e-6);
+  }
+}
+
+TEST(ShotLayout, PapersPatchHexGives143ShotsAnd81PercentInSOrder) {
+  const Patch patch = flatPatch(0.047, 0.00025);
+  auto layout = layoutShots(patch.points, {}, {});
+  ASSERT_TRUE(layout) << layout.error().message;
+  EXPECT_GE(layout->shots.size(), 143u);
+  const Patch fine = flatPatch(0.047, 0.0001);
+  auto c = evaluateCoverage(fine.points, disks(*layout), {0.004}, fine.areas);
+  ASSERT_TRUE(c);
+  EXPECT_GE(c->coveredFraction, 0.81);
+  EXPECT_LT(c->overlapFraction, 1e-4);  // touching disks only
+  // S order: one row after the other, alternating direction along the rows.
+  int previousRow = -1;
+  double previousDirection = 0;
+  for (std::size_t i = 1; i < layout->shots.size(); ++i) {
+    const LayoutShot& a = layout->shots[i - 1];
+    const LayoutShot& b = layout->shots[i];
+    if (a.row != b.row) {
+      EXPECT_GT(b.row, a.row);
+      continue;
+    }
+    const double direction = (b.position - a.position).dot(layout->rowDirection);
+    if (a.row != previousRow) {
+      if (previousRow >= 0) EXPECT_LT(direction * previousDirection, 0) << "row " << a.row;
+      previousRow = a.row;
+      previousDirection = direction;
+    }
+    EXPECT_NEAR(std::abs(direction), 0.004 * 1.002, 1e-5);
+  }
+}
+
+TEST(ShotLayout, CurvedPatchKeepsSurfaceSpacingWithoutOverlap) {
+  // A cheek-like cylinder patch, radius 30 mm, 60 degrees of arc by 40 mm.
+  const double R = 0.03;
+  std::vector<SurfacePoint> region;
+  for (double a = -std::numbers::pi / 6; a <= std::numbers::pi / 6; a += 0.00025 / R) {
+    for (double y = 0; y <= 0.04; y += 0.00025) {
+      const Eigen::Vector3d n(std::sin(a), 0.0, std::cos(a));
+      region.push_back(point(R * n + Eigen::Vector3d(0, y, 0), n));
+    }
+  }
+  auto layout = layoutShots(region, {}, {});
+  ASSERT_TRUE(layout) << layout.error().message;
+  auto c = evaluateCoverage(region, disks(*layout), {0.004});
+  ASSERT_TRUE(c);
+  EXPECT_LT(c->overlapFraction, 2e-4);
+  // 31.4 x 40 mm with every disk inside holds 8 hexagonal rows of 10 and 9 disks: 76 shots, 76 %.
+  EXPECT_GE(layout->shots.size(), 73u);
+  EXPECT_GT(c->coveredFraction, 0.72);
+  for (const LayoutShot& s : layout->shots)
+    EXPECT_NEAR(s.position.norm() > 0 ? std::hypot(s.position.x(), s.position.z()) : 0, R, 2e-4);
+}
+
+TEST(ShotLayout, ConcaveRegionKeepsDisksOutOfTheNotch) {
+  // A 30 x 30 mm square with a 10 mm wide notch cut from one side; the notch's points belong to another region.
+  std::vector<SurfacePoint> region, notch;
+  for (double x = 0.000125; x < 0.03; x += 0.00025) {
+    for (double y = 0.000125; y < 0.03; y += 0.00025) {
+      const bool inNotch = x > 0.01 && x < 0.02 && y > 0.01;
+      (inNotch ? notch : region).push_back(point({x, y, 0}, Eigen::Vector3d::UnitZ()));
+    }
+  }
+  auto layout = layoutShots(region, notch, {});
+  ASSERT_TRUE(layout) << layout.error().message;
+  EXPECT_GT(layout->shots.size(), 20u);
+  for (const LayoutShot& s : layout->shots) {
+    const bool clearOfNotch = s.position.x() <= 0.01 - 0.002 + 6e-4 || s.position.x() >= 0.02 + 0.002 - 6e-4 ||
+                              s.position.y() <= 0.01 - 0.002 + 6e-4;
+    EXPECT_TRUE(clearOfNotch) << s.position.transpose();
+  }
+}
+
+TEST(ShotLayout, BadRegionsGetAReason) {
+  EXPECT_FALSE(layoutShots({}, {}, {}));
+  const Patch tiny = flatPatch(0.003, 0.00025);
+  auto small = layoutShots(tiny.points, {}, {});
+  ASSERT_FALSE(small);
+  EXPECT_NE(small.error().message.find("smaller than one spot"), std::string::npos) << small.error().message;
+  Patch bad = flatPatch(0.02, 0.0005);
+  bad.points[7].n = Eigen::Vector3f(std::nanf(""), 0, 0);
+  auto nan = layoutShots(bad.points, {}, {});
+  ASSERT_FALSE(nan);
+  EXPECT_NE(nan.error().message.find("normal"), std::string::npos);
+  ShotLayoutParams zero;
+  zero.spotDiameter = 0;
+  EXPECT_FALSE(layoutShots(flatPatch(0.02, 0.0005).points, {}, zero));
+}
