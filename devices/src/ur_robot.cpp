@@ -324,7 +324,7 @@ void UrRobot::keepaliveLoop() {
     lock.unlock();
     {
       std::lock_guard write(m_writeMutex);
-      if (!sendLocked()) ++m_keepaliveErrors;
+      (void)sendLocked();  // a failed send shows as stale state (the link is down)
     }
     lock.lock();
     const auto now = std::chrono::steady_clock::now();

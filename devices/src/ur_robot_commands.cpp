@@ -271,7 +271,8 @@ Expected<void> UrRobot::stopL(double deceleration) {
     seq = *s;
     if (auto a = waitFor(seq, Wait::Ack, m_params.commandTimeout, "stopL"); !a) return a;
   }
-  const double speed = std::hypot(std::hypot(state().tcpSpeed[0], state().tcpSpeed[1]), state().tcpSpeed[2]);
+  const std::array<double, 6> v = state().tcpSpeed;
+  const double speed = std::hypot(v[0], v[1], v[2]);
   const auto budget =
       m_params.commandTimeout + std::chrono::milliseconds(static_cast<int>(1000.0 * speed / deceleration));
   return waitFor(seq, Wait::Done, budget, "stopL");

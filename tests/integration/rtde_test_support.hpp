@@ -13,6 +13,7 @@
 #include "devices/rtde_client.hpp"
 #include "devices/rtde_protocol.hpp"
 #include "devices/tcp_socket.hpp"
+#include "eventually.hpp"
 #include "sim/rtde_server.hpp"
 #include "sim/sim_robot.hpp"
 
@@ -68,16 +69,7 @@ inline std::unique_ptr<devices::RtdeClient> connectClient(std::uint16_t port) {
   return client ? std::move(*client) : nullptr;
 }
 
-/// Polls cond every 5 ms until it holds or the hang guard expires.
-template <class F>
-bool eventually(F&& cond, std::chrono::milliseconds guard = 10s) {
-  const auto end = std::chrono::steady_clock::now() + guard;
-  while (std::chrono::steady_clock::now() < end) {
-    if (cond()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return cond();
-}
+using skinlaser::test::eventually;
 
 /// A client that writes raw bytes and reads whole packages.
 class RawClient {

@@ -9,34 +9,19 @@
 #include <numbers>
 #include <random>
 
+#include "surface_patch.hpp"
+
 using namespace skinlaser;
 
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-SurfacePoint point(double x, double y, double z, Eigen::Vector3f n = Eigen::Vector3f::UnitZ()) {
-  SurfacePoint p;
-  p.x = Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
-  p.n = n;
-  return p;
-}
+using test::flatPatch;
+using test::Patch;
 
-/// A flat square patch [0, side]^2 sampled at cell centres of a `step` grid, each point standing for step^2.
-struct Patch {
-  std::vector<SurfacePoint> points;
-  std::vector<double> areas;
-};
-Patch flatPatch(double side, double step) {
-  Patch p;
-  const int n = static_cast<int>(std::lround(side / step));
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      p.points.push_back(point((i + 0.5) * step, (j + 0.5) * step, 0.0));
-      p.areas.push_back(step * step);
-    }
-  }
-  return p;
+SurfacePoint point(double x, double y, double z, Eigen::Vector3f n = Eigen::Vector3f::UnitZ()) {
+  return test::surfacePoint({x, y, z}, n.cast<double>());
 }
 
 ShotDisk shot(double x, double y, double z = 0.0, Eigen::Vector3d n = Eigen::Vector3d::UnitZ()) {
@@ -56,7 +41,7 @@ TEST(Coverage, PapersPatchWithTheSquareLatticeCovers68Percent) {
   auto r = evaluateCoverage(patch.points, shots, {spot}, patch.areas);
   ASSERT_TRUE(r) << r.error().message;
   const double expected = 121 * kPi * 0.002 * 0.002 / (side * side);  // 0.6878
-  EXPECT_NEAR(r->coveredFraction, expected, 0.005);  // grid-sampled disk edges
+  EXPECT_NEAR(r->coveredFraction, expected, 0.005);                   // grid-sampled disk edges
   EXPECT_DOUBLE_EQ(r->overlapFraction, 0.0);
   EXPECT_NEAR(r->area, side * side, 1e-9);
   // The farthest point is a patch corner: sqrt(2) * 3.5 mm from the first centre, minus the radius.

@@ -8,33 +8,17 @@
 #include <numbers>
 
 #include "pipeline/coverage.hpp"
+#include "surface_patch.hpp"
 
 using namespace skinlaser;
 
 namespace {
 
+using test::flatPatch;
+using test::Patch;
+
 SurfacePoint point(const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
-  SurfacePoint p;
-  p.x = x.cast<float>();
-  p.n = n.normalized().cast<float>();
-  return p;
-}
-
-struct Patch {
-  std::vector<SurfacePoint> points;
-  std::vector<double> areas;
-};
-
-Patch flatPatch(double side, double step) {
-  Patch p;
-  const int n = static_cast<int>(std::lround(side / step));
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      p.points.push_back(point({(i + 0.5) * step, (j + 0.5) * step, 0.0}, Eigen::Vector3d::UnitZ()));
-      p.areas.push_back(step * step);
-    }
-  }
-  return p;
+  return test::surfacePoint(x, n);
 }
 
 std::vector<ShotDisk> disks(const RegionShotLayout& layout) {
@@ -88,7 +72,9 @@ TEST(ShotLayout, PapersPatchHexGives143ShotsAnd81PercentInSOrder) {
     }
     const double direction = (b.position - a.position).dot(layout->rowDirection);
     if (a.row != previousRow) {
-      if (previousRow >= 0) EXPECT_LT(direction * previousDirection, 0) << "row " << a.row;
+      if (previousRow >= 0) {
+        EXPECT_LT(direction * previousDirection, 0) << "row " << a.row;
+      }
       previousRow = a.row;
       previousDirection = direction;
     }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "devices/tcp_socket.hpp"
+#include "eventually.hpp"
 
 using namespace skinlaser;
 using namespace std::chrono_literals;
@@ -20,15 +21,7 @@ using sim::ThreadPerClientServer;
 
 namespace {
 
-template <class F>
-bool eventually(F&& cond, std::chrono::milliseconds guard = 10s) {
-  const auto end = std::chrono::steady_clock::now() + guard;
-  while (std::chrono::steady_clock::now() < end) {
-    if (cond()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return cond();
-}
+using skinlaser::test::eventually;
 
 /// An echo server: each line comes back; "bye" or a closed connection ends the client's thread.
 struct EchoServer {

@@ -188,7 +188,6 @@ class UrRobot : public RobotIo {
   std::condition_variable m_keepaliveWake;
   bool m_keepaliveStop = false;
   std::thread m_keepalive;
-  std::atomic<std::uint64_t> m_keepaliveErrors{0};
 };
 
 }  // namespace skinlaser::devices
