@@ -9,10 +9,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <variant>
 
 #include "devices/robot_io_laser.hpp"
 #include "devices/tcp_socket.hpp"
 #include "devices/ur_robot.hpp"
+#include "eventually.hpp"
 #include "line_path.hpp"
 #include "pipeline/ur5_kinematics.hpp"
 #include "pipeline/ur_pose.hpp"
@@ -113,10 +115,22 @@ class UrRobotThroughRelay : public ::testing::Test {
     prepare(*robot);
   }
 
-  /// Starts an asynchronous moveL to the line's end at 40 mm/s and lets it run for `running`.
-  void startLineMove(std::chrono::milliseconds running) {
+  /// Starts an asynchronous moveL to the line's end at 40 mm/s and waits until the robot cruises.
+  void startLineMove() {
     ASSERT_TRUE(robot->moveL(test::lineEnd(), kLineSpeed, 0.5, true));
-    std::this_thread::sleep_for(running);
+    const bool cruising = test::eventually([&] { return std::abs(robot->state().tcpSpeed[1]) > 0.9 * kLineSpeed; });
+    ASSERT_TRUE(cruising) << "the move did not start: runtime state "
+                          << devices::ur::toString(robot->state().runtimeState) << "; " << robotMessages();
+  }
+
+  std::string robotMessages() {
+    std::string text;
+    for (const auto& m : robot->takeMessages()) {
+      if (auto* t = std::get_if<devices::ur::TextMessage>(&m.message.body)) text += t->text + "\n";
+      if (auto* e = std::get_if<devices::ur::ErrorCodeMessage>(&m.message.body)) text += e->text + "\n";
+      if (auto* r = std::get_if<devices::ur::RuntimeExceptionMessage>(&m.message.body)) text += r->text + "\n";
+    }
+    return text;
   }
 
   test::SimProcess sim;
@@ -125,10 +139,8 @@ class UrRobotThroughRelay : public ::testing::Test {
 };
 
 TEST_F(UrRobotThroughRelay, WatchdogStopsTheRobotWhenTheHostStopsWriting) {
-  startLineMove(1s);
+  startLineMove();
   if (HasFatalFailure()) return;
-  const UrRobotState moving = robot->state();
-  EXPECT_GT(std::abs(moving.tcpSpeed[1]), 0.5 * kLineSpeed);
 
   // The host "dies": its RTDE writes no longer reach the controller (the state stream still comes back).
   proxy->silenceClient();
@@ -272,7 +284,7 @@ TEST(UrRobotSim, LaserFiresThroughTheRobotsToolOutputsAndTheSimulatorLogsThePose
 }
 
 TEST_F(UrRobotThroughRelay, DroppedRtdeLinkIsReportedAndReconnectDoesNotResume) {
-  startLineMove(500ms);
+  startLineMove();
   if (HasFatalFailure()) return;
   proxy->cut();  // the cable is pulled
 

@@ -177,6 +177,24 @@ TEST(SimRobot, WatchdogStopsTheProgramWhenInputsStop) {
   EXPECT_FALSE(rig.robot.speedL({0.04, 0, 0, 0, 0, 0}, 0.5, 0).has_value());
 }
 
+TEST(SimRobot, WatchdogIsNotJudgedOnCyclesTheCellRunsLateToCatchUp) {
+  Rig rig;
+  rig.robot.setWatchdog("input_int_register_0", 10.0);  // 0.1 s
+  rig.robot.noteInputWritten("input_int_register_0");
+  // The cell's loop stalled for 0.3 s and runs its cycles back to back: no input could arrive meanwhile.
+  for (int k = 0; k < 150; ++k) rig.robot.step(true);
+  EXPECT_TRUE(rig.robot.snapshot().programRunning);
+  // The host's write queued during the stall arrives; on-time cycles judge the watchdog again.
+  rig.robot.noteInputWritten("input_int_register_0");
+  rig.step(20);
+  EXPECT_TRUE(rig.robot.snapshot().programRunning);
+  // Silence on on-time cycles trips it within the period.
+  const int stopped = rig.stepUntil([](const RobotSnapshot& s) { return !s.programRunning; }, 1000);
+  ASSERT_GT(stopped, 0);
+  EXPECT_LE((stopped + 20) * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
+  EXPECT_TRUE(rig.sawEvent(ControllerEvent::Kind::Error, "watchdog"));
+}
+
 struct Peak {
   double speed = 0, duration = 0;
 };

@@ -53,7 +53,8 @@ struct SimCell::Impl {
         std::chrono::duration<double>(robot->controlPeriod()));
     auto next = std::chrono::steady_clock::now();
     while (!stopControl.load()) {
-      robot->step();
+      const bool catchingUp = std::chrono::steady_clock::now() > next + 2 * period;
+      robot->step(catchingUp);
       laser->onCycle(robot->snapshot());
       next += period;
       const auto now = std::chrono::steady_clock::now();

@@ -99,9 +99,9 @@ double SimRobot::controlPeriod() const {
   return m_impl->dt;
 }
 
-void SimRobot::step() {
+void SimRobot::step(bool catchingUp) {
   m_impl->run([&] {
-    m_impl->step();
+    m_impl->step(catchingUp);
     m_impl->recent[m_impl->seq % kRecentCycles] = m_impl->snapshot();
   });
 }

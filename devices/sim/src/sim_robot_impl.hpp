@@ -73,7 +73,7 @@ struct SimRobot::Impl {
   Twist tcpTwist() const { return twist; }
 
   // One control cycle (sim_robot_control.cpp).
-  void step();
+  void step(bool catchingUp);
   void updateModes(double t);
   void integrate(double t, double scalingRate);
   std::optional<std::string> checkLimits(const Joints& next, const Joints& qdNext, const Joints& qddNext,

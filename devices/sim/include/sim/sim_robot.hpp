@@ -88,7 +88,10 @@ class SimRobot {
   double controlPeriod() const;
   /// Advances one control cycle: integrates the active motion within joint position, speed and
   /// acceleration limits (scaled by the speed slider), runs the watchdog, updates the snapshot.
-  void step();
+  /// `catchingUp` marks a cycle the cell's loop runs late, back to back after its own stall: the RTDE
+  /// watchdog is not judged on such cycles (the input threads stalled with the loop; a real controller
+  /// never runs late, so only the host's silence may trip it), it is judged again on the next on-time cycle.
+  void step(bool catchingUp = false);
   RobotSnapshot snapshot() const;
   /// Cycles whose end-of-cycle snapshots are kept for snapshotOfCycle().
   static constexpr std::size_t kRecentCycles = 128;
