@@ -21,7 +21,10 @@ add_library(skinlaser_pipeline
   src/coverage.cpp
   src/tool_pose.cpp
   src/face_regions.cpp
+  src/region_raster.cpp
+  src/surface_lattice.cpp
   src/shot_layout.cpp
+  src/shot_plan.cpp
 )
 add_library(skinlaser::pipeline ALIAS skinlaser_pipeline)
 target_include_directories(skinlaser_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -134,3 +134,7 @@ add_dependencies(face_regions_test skinlaser_assets)
 laser_add_test(shot_layout_test
   SOURCES unit/shot_layout_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
+laser_add_test(shot_plan_test
+  SOURCES unit/shot_plan_test.cpp
+  LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS unit)
+add_dependencies(shot_plan_test skinlaser_assets)

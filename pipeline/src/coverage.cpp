@@ -1,5 +1,6 @@
 #include "pipeline/coverage.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -44,13 +45,46 @@ Expected<std::vector<double>> estimatePointAreas(std::span<const SurfacePoint> r
   }
   const std::vector<Eigen::Vector3d> positions = positionsOf(region);
   const PointIndex index(positions);
-  std::vector<double> areas(region.size(), 0.0);
+  std::vector<double> raw(region.size(), 0.0), areas(region.size(), 0.0);
+  std::vector<std::vector<Neighbor>> neighbours(region.size());
   const auto k = static_cast<std::size_t>(neighbors) + 1;  // the point itself comes first
   const double scale = std::numbers::pi / static_cast<double>(neighbors);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(positions.size()); ++i) {
-    const std::vector<Neighbor> nn = index.nearest(positions[static_cast<std::size_t>(i)], k);
-    areas[static_cast<std::size_t>(i)] = nn.empty() ? 0.0 : scale * nn.back().distance2;
+    auto& nn = neighbours[static_cast<std::size_t>(i)];
+    nn = index.nearest(positions[static_cast<std::size_t>(i)], k);
+    raw[static_cast<std::size_t>(i)] = nn.empty() ? 0.0 : scale * nn.back().distance2;
+  }
+  // Near the region's edge the k neighbours lie on one side and the raw estimate grows (up to twice the
+  // area on a straight edge). Such points are told by the offset of their neighbours' centroid in the
+  // tangent plane (0.42 rho_k on a straight edge, about 0.1 rho_k inside); they take the median raw area of
+  // their balanced neighbours instead.
+  std::vector<std::uint8_t> balanced(region.size(), 0);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(positions.size()); ++i) {
+    const auto& nn = neighbours[static_cast<std::size_t>(i)];
+    if (nn.size() < 2) continue;
+    const Eigen::Vector3d& x = positions[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d n = region[static_cast<std::size_t>(i)].n.cast<double>().normalized();
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const Neighbor& nb : nn) m += positions[nb.index] - x;
+    m /= static_cast<double>(nn.size());
+    m -= m.dot(n) * n;
+    balanced[static_cast<std::size_t>(i)] = m.norm() < 0.25 * std::sqrt(nn.back().distance2) ? 1 : 0;
+  }
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(positions.size()); ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    areas[u] = raw[u];
+    if (balanced[u]) continue;
+    std::vector<double> v;
+    for (const Neighbor& nb : neighbours[u]) {
+      if (balanced[nb.index]) v.push_back(raw[nb.index]);
+    }
+    if (v.empty()) continue;
+    const auto q = static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), v.begin() + q, v.end());
+    areas[u] = v[static_cast<std::size_t>(q)];
   }
   return areas;
 }

@@ -185,10 +185,20 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
       const auto i = static_cast<std::size_t>(si);
       if (cellOf[i] < 0) continue;
       const SurfacePoint& p = points[i];
-      bool visible = depth[i] <= zbuf[static_cast<std::size_t>(cellOf[i])] + static_cast<float>(params.depthTolerance);
-      if (visible && p.n.allFinite() && p.n.squaredNorm() > 0.25f) {
-        visible = p.n.cast<double>().dot(camera - p.x.cast<double>()) > 0;  // faces the camera
+      // Behind the nearest surface of its cell by more than the tolerance plus the depth its own surface
+      // spans across the cell (footprint x tan of the angle between its normal and the view ray): skin at a
+      // grazing angle is not hidden by itself.
+      double tolerance = params.depthTolerance;
+      bool facing = true;
+      if (p.n.allFinite() && p.n.squaredNorm() > 0.25f) {
+        const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
+        const double c = p.n.cast<double>().normalized().dot(ray);
+        facing = c > 0;  // faces the camera
+        const double footprint = cell * depth[i] / K.fx;
+        tolerance += footprint * std::min(20.0, std::sqrt(std::max(0.0, 1 - c * c)) / std::max(c, 1e-3));
       }
+      const bool visible =
+          facing && depth[i] <= zbuf[static_cast<std::size_t>(cellOf[i])] + static_cast<float>(tolerance);
       if (!visible) {
         ++localHidden;
         continue;

@@ -1,120 +1,40 @@
 #include "pipeline/shot_layout.hpp"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <numbers>
+#include <optional>
+#include <unordered_map>
 
 #include "pipeline/point_index.hpp"
 #include "pipeline/surface_distance.hpp"
+#include "region_raster.hpp"
+#include "surface_lattice.hpp"
 
 namespace skinlaser {
 
 namespace {
 
-/// A height profile h(x) over [x0, x0 + bins * bin], with the arc length along it, so that distances
-/// along the surface convert to coordinates and back. Empty bins are interpolated (flat beyond the ends).
-class Profile {
- public:
-  Profile(const std::vector<std::pair<double, double>>& xh, double x0, double x1, double bin) : m_x0(x0), m_bin(bin) {
-    const auto n = static_cast<std::size_t>(std::max(1.0, std::ceil((x1 - x0) / bin)));
-    std::vector<double> sum(n, 0.0);
-    std::vector<int> count(n, 0);
-    for (const auto& [x, h] : xh) {
-      const auto i = static_cast<std::size_t>(std::clamp((x - x0) / bin, 0.0, static_cast<double>(n - 1)));
-      sum[i] += h;
-      ++count[i];
-    }
-    m_h.assign(n, 0.0);
-    std::ptrdiff_t last = -1;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (count[i] == 0) continue;
-      m_h[i] = sum[i] / count[i];
-      if (last < 0) {
-        for (std::size_t k = 0; k < i; ++k) m_h[k] = m_h[i];
-      } else {
-        for (auto k = static_cast<std::size_t>(last) + 1; k < i; ++k) {
-          const double w = static_cast<double>(k - static_cast<std::size_t>(last)) /
-                           static_cast<double>(i - static_cast<std::size_t>(last));
-          m_h[k] = (1 - w) * m_h[static_cast<std::size_t>(last)] + w * m_h[i];
-        }
-      }
-      last = static_cast<std::ptrdiff_t>(i);
-    }
-    if (last >= 0) {
-      for (auto k = static_cast<std::size_t>(last) + 1; k < n; ++k) m_h[k] = m_h[static_cast<std::size_t>(last)];
-    }
-    // Arc length at bin centres; the first centre is at arc length bin / 2 from x0.
-    m_arc.assign(n, 0.0);
-    m_arc[0] = 0.5 * bin;
-    for (std::size_t i = 1; i < n; ++i) m_arc[i] = m_arc[i - 1] + std::hypot(bin, m_h[i] - m_h[i - 1]);
-    m_total = m_arc[n - 1] + 0.5 * bin;
-  }
+using detail::LatticeSite;
+using detail::RegionFrame;
+using detail::RegionRaster;
 
-  double total() const { return m_total; }
-  double heightAt(double x) const {
-    const double f = std::clamp((x - m_x0) / m_bin - 0.5, 0.0, static_cast<double>(m_h.size() - 1));
-    const auto i = static_cast<std::size_t>(f);
-    const std::size_t j = std::min(i + 1, m_h.size() - 1);
-    return m_h[i] + (f - static_cast<double>(i)) * (m_h[j] - m_h[i]);
-  }
-  /// The coordinate at arc length `s` from x0.
-  double xAtArc(double s) const {
-    if (s <= m_arc.front()) return m_x0 + s;  // first half bin: flat
-    if (s >= m_arc.back()) return m_x0 + (static_cast<double>(m_h.size()) - 0.5) * m_bin + (s - m_arc.back());
-    const auto it = std::upper_bound(m_arc.begin(), m_arc.end(), s);
-    const auto j = static_cast<std::size_t>(it - m_arc.begin());
-    const std::size_t i = j - 1;
-    const double w = (s - m_arc[i]) / (m_arc[j] - m_arc[i]);
-    return m_x0 + (static_cast<double>(i) + 0.5 + w) * m_bin;
-  }
-
- private:
-  double m_x0, m_bin, m_total = 0;
-  std::vector<double> m_h, m_arc;
-};
-
-}  // namespace
-
-const char* toString(ShotPattern pattern) {
-  return pattern == ShotPattern::Hex ? "hex" : "s-path";
-}
-
-Expected<RegionShotLayout> layoutShots(std::span<const SurfacePoint> region, std::span<const SurfacePoint> others,
-                                       const ShotLayoutParams& params) {
-  const double spot = params.spotDiameter;
-  if (!std::isfinite(spot) || spot <= 0) return makeError(ErrorCode::InvalidArgument, "shot layout: spot must be > 0");
-  if (!(params.kernelRadius > 0) || !(params.profileBin > 0) || params.rimSamples < 4 ||
-      !(params.spacingMargin >= 0 && params.spacingMargin < 0.5)) {
-    return makeError(ErrorCode::InvalidArgument, "shot layout: kernel radius, profile bin and rim samples invalid");
-  }
-  if (region.size() < 10) {
-    return makeError(ErrorCode::Degenerate,
-                     "shot layout: the region has " + std::to_string(region.size()) + " points (at least 10 needed)");
-  }
-  std::vector<Eigen::Vector3d> pos(region.size()), nrm(region.size());
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), meanNormal = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < region.size(); ++i) {
-    pos[i] = region[i].x.cast<double>();
-    nrm[i] = region[i].n.cast<double>();
-    if (!pos[i].allFinite()) return makeError(ErrorCode::InvalidArgument, "shot layout: a region point is not finite");
-    if (!nrm[i].allFinite() || nrm[i].squaredNorm() < 0.25) {
-      return makeError(ErrorCode::InvalidArgument, "shot layout: region point " + std::to_string(i) +
-                                                       " has no valid normal (estimate normals first)");
-    }
-    centroid += pos[i];
-    meanNormal += nrm[i];
-  }
-  centroid /= static_cast<double>(region.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const Eigen::Vector3d& p : pos) cov += (p - centroid) * (p - centroid).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  Eigen::Vector3d n = eig.eigenvectors().col(0);
-  if (n.dot(meanNormal) < 0) n = -n;
-  const Eigen::Vector3d e1 = eig.eigenvectors().col(2), e2 = n.cross(e1);
-
-  // Rows along the direction that leaves the region narrowest across the rows.
-  RegionShotLayout out;
+/// The region's plane: through its centroid, normal to its mean normal (the view along which the region is
+/// most nearly a height field; a least-squares plane tilts away from it on regions that wrap around the
+/// head, such as the forehead). The rows run along the in-plane direction across which the region is
+/// narrowest.
+RegionFrame chooseFrame(const std::vector<Eigen::Vector3d>& pos, const Eigen::Vector3d& meanNormal) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : pos) centroid += p;
+  centroid /= static_cast<double>(pos.size());
+  const Eigen::Vector3d n = meanNormal.normalized();
+  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  RegionFrame frame;
+  frame.origin = centroid;
+  frame.n = n;
   double bestWidth = std::numeric_limits<double>::infinity();
   for (int deg = 0; deg < 180; deg += 3) {
     const double th = deg * std::numbers::pi / 180.0;
@@ -128,138 +48,423 @@ Expected<RegionShotLayout> layoutShots(std::span<const SurfacePoint> region, std
     }
     if (hi - lo < bestWidth - 1e-9) {
       bestWidth = hi - lo;
-      out.rowDirection = a;
-      out.stackDirection = b;
+      frame.a = a;
+      frame.b = b;
     }
   }
-  const Eigen::Vector3d a = out.rowDirection, b = out.stackDirection;
+  return frame;
+}
 
-  std::vector<double> s(pos.size()), t(pos.size()), h(pos.size());
+double medianSpacing(const PointIndex& index, const std::vector<Eigen::Vector3d>& pos) {
+  std::vector<double> nn;
+  const std::size_t step = std::max<std::size_t>(1, pos.size() / 2000);
+  for (std::size_t i = 0; i < pos.size(); i += step) {
+    const auto k = index.nearest(pos[i], 2);
+    if (k.size() == 2) nn.push_back(std::sqrt(k[1].distance2));
+  }
+  if (nn.empty()) return 0.0;
+  std::nth_element(nn.begin(), nn.begin() + static_cast<std::ptrdiff_t>(nn.size() / 2), nn.end());
+  return nn[nn.size() / 2];
+}
+
+/// How far a spot of this surface can be from its nearest sample: probes scattered around the points
+/// (within two spacings, in their tangent planes); the 99.5th percentile. Random samplings give about
+/// three spacings, regular grids 0.7.
+double samplingHoleRadius(const PointIndex& index, const std::vector<Eigen::Vector3d>& pos,
+                          const std::vector<Eigen::Vector3d>& nrm, double spacing) {
+  std::uint64_t state = 0x9e3779b97f4a7c15ull;
+  auto uniform = [&state] {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  std::vector<double> probe;
+  const std::size_t count = std::min<std::size_t>(2000, pos.size());
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t i = static_cast<std::size_t>(uniform() * static_cast<double>(pos.size())) % pos.size();
+    const Eigen::Vector3d m = nrm[i].normalized();
+    const Eigen::Vector3d u = m.unitOrthogonal(), v = m.cross(u);
+    const double rho = 2.0 * spacing * std::sqrt(uniform()), phi = 2 * std::numbers::pi * uniform();
+    const auto nn = index.nearest(pos[i] + rho * (std::cos(phi) * u + std::sin(phi) * v), 1);
+    if (!nn.empty()) probe.push_back(std::sqrt(nn[0].distance2));
+  }
+  if (probe.empty()) return 0.0;
+  const auto at = static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(probe.size() - 1));
+  std::nth_element(probe.begin(), probe.begin() + at, probe.end());
+  return probe[static_cast<std::size_t>(at)];
+}
+
+/// The disk of radius r at x (tangent plane of normal m) may be shot: its centre on the region, rimSamples
+/// points of its rim and half as many at 0.6 r on the region or a shared neighbour.
+bool diskOnRegion(const RegionFrame& frame, const RegionRaster& raster, const Eigen::Vector3d& x,
+                  const Eigen::Vector3d& m, double r, int rimSamples) {
+  Eigen::Vector3d u = frame.a - frame.a.dot(m) * m;
+  if (u.norm() < 1e-6) u = m.unitOrthogonal();
+  u.normalize();
+  const Eigen::Vector3d v = m.cross(u);
+  auto on = [&](const Eigen::Vector3d& q) {
+    const Eigen::Vector3d l = frame.toLocal(q);
+    return raster.onSelection(l.x(), l.y());
+  };
+  const Eigen::Vector3d centre = frame.toLocal(x);
+  if (!raster.onRegion(centre.x(), centre.y())) return false;
+  // Nothing off the selection within the projected disk's minor semi-axis (small islands of excluded skin
+  // that the rim samples could miss), less a cell for the raster's quantisation.
+  const double minor = r * std::abs(m.dot(frame.n));
+  if (raster.selectionEdgeDistance(centre.x(), centre.y()) < minor - raster.cell()) return false;
+  for (int ring = 0; ring < 2; ++ring) {
+    const int samples = ring == 0 ? rimSamples : std::max(4, rimSamples / 2);
+    const double radius = ring == 0 ? r : 0.6 * r;
+    for (int k = 0; k < samples; ++k) {
+      const double phi = 2 * std::numbers::pi * (k + 0.5 * ring) / samples;
+      if (!on(x + radius * (std::cos(phi) * u + std::sin(phi) * v))) return false;
+    }
+  }
+  return true;
+}
+
+/// Shot positions hashed on a 3D grid of one step, to find quickly whether a site keeps clear of them.
+class SpacingGrid {
+ public:
+  explicit SpacingGrid(double step) : m_step(step) {}
+  void insert(const Eigen::Vector3d& x) { m_cells[key(x, 0, 0, 0)].push_back(x); }
+  /// Some stored position is nearer than d (d <= step).
+  bool anyWithin(const Eigen::Vector3d& x, double d) const {
+    for (int i = -1; i <= 1; ++i) {
+      for (int j = -1; j <= 1; ++j) {
+        for (int k = -1; k <= 1; ++k) {
+          const auto it = m_cells.find(key(x, i, j, k));
+          if (it == m_cells.end()) continue;
+          for (const Eigen::Vector3d& p : it->second) {
+            if ((p - x).squaredNorm() < d * d) return true;
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  std::int64_t key(const Eigen::Vector3d& x, int di, int dj, int dk) const {
+    const auto c = [this](double v, int d) { return static_cast<std::int64_t>(std::floor(v / m_step)) + d; };
+    return ((c(x.x(), di) & 0x1fffff) << 42) | ((c(x.y(), dj) & 0x1fffff) << 21) | (c(x.z(), dk) & 0x1fffff);
+  }
+  double m_step;
+  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> m_cells;
+};
+
+struct Candidate {
+  std::vector<std::vector<LatticeSite>> rows;  ///< the accepted sites per lattice row
+  std::size_t accepted = 0, sites = 0;
+  double phaseS = 0, phaseT = 0;
+};
+
+/// Disks that fit where the lattice left room (along ragged edges, at the lattice's defects): candidates on
+/// a sub-grid of the region (an eighth of a step), nearest the region's edge first, each taken if its disk
+/// lies on the region and it is at least one step from every site. Each joins the row of the site nearest
+/// to it, in order along the row. Returns how many were added.
+std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, std::vector<std::vector<LatticeSite>>& rows,
+                     double step, double r, const SpacingGrid& placed, const ShotLayoutParams& params) {
+  struct Placed {
+    Eigen::Vector3d x;
+    std::size_t row;
+  };
+  std::unordered_map<std::int64_t, std::vector<Placed>> hash;
+  auto key = [step](double s, double t) {
+    const auto i = static_cast<std::int64_t>(std::floor(s / step)), j = static_cast<std::int64_t>(std::floor(t / step));
+    return (i << 32) ^ (j & 0xffffffff);
+  };
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    for (const LatticeSite& site : rows[k]) hash[key(site.s, site.t)].push_back({site.x, k});
+  }
+  // The nearest placed site within one step (projected distances never exceed 3D ones), if any.
+  auto nearest = [&](const LatticeSite& q, double within) {
+    const Placed* best = nullptr;
+    double bestD = within;
+    for (int di = -1; di <= 1; ++di) {
+      for (int dj = -1; dj <= 1; ++dj) {
+        const auto it = hash.find(key(q.s + di * step, q.t + dj * step));
+        if (it == hash.end()) continue;
+        for (const Placed& p : it->second) {
+          const double d = (p.x - q.x).norm();
+          if (d < bestD) {
+            bestD = d;
+            best = &p;
+          }
+        }
+      }
+    }
+    return best;
+  };
+  struct Spot {
+    double edge, s, t;
+  };
+  std::vector<Spot> spots;
+  const double grid = step / 8;
+  for (double t = raster.tBegin() + 0.5 * grid; t < raster.tEnd(); t += grid) {
+    for (double s = raster.sBegin() + 0.5 * grid; s < raster.sEnd(); s += grid) {
+      const double e = raster.edgeDistance(s, t);
+      if (e > 0) spots.push_back({e, s, t});
+    }
+  }
+  std::stable_sort(spots.begin(), spots.end(), [](const Spot& a, const Spot& b) { return a.edge < b.edge; });
+  std::size_t added = 0;
+  for (const Spot& sp : spots) {
+    const LatticeSite q{sp.s, sp.t, frame.toWorld(sp.s, sp.t, raster.height(sp.s, sp.t))};
+    if (nearest(q, step * (1 - 1e-9)) || placed.anyWithin(q.x, step)) continue;
+    if (params.disksInside &&
+        !diskOnRegion(frame, raster, q.x, detail::surfaceNormal(frame, raster, q.s, q.t), r, params.rimSamples)) {
+      continue;
+    }
+    const Placed* neighbour = nearest(q, 3 * step);
+    const std::size_t row = neighbour ? neighbour->row : 0;
+    if (rows.empty()) rows.emplace_back();
+    rows[row].push_back(q);
+    hash[key(q.s, q.t)].push_back({q.x, row});
+    ++added;
+  }
+  for (std::vector<LatticeSite>& row : rows) {
+    std::stable_sort(row.begin(), row.end(), [](const LatticeSite& a, const LatticeSite& b) { return a.s < b.s; });
+  }
+  return added;
+}
+
+struct Oriented {
+  RegionFrame frame;
+  std::unique_ptr<RegionRaster> raster;
+  Candidate lattice;
+  std::size_t gapShots = 0;
+};
+
+/// Rasterises the region in `frame` and grows the lattice at the phase (row 0's position across, its
+/// first site's along) that holds the most shots: a coarse search over phaseSteps^2 phases, then a finer
+/// one around the best.
+Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector3d>& pos,
+                       const std::vector<Eigen::Vector3d>& nrm, const RegionSurroundings& around,
+                       const SpacingGrid& placed, double pointSpacing, double holeRadius,
+                       const ShotLayoutParams& params) {
+  const double spot = params.spotDiameter;
+  std::vector<Eigen::Vector3d> local(pos.size()), localNormals(pos.size());
   double smin = std::numeric_limits<double>::infinity(), smax = -smin, tmin = smin, tmax = -smin;
   for (std::size_t i = 0; i < pos.size(); ++i) {
-    const Eigen::Vector3d d = pos[i] - centroid;
-    s[i] = d.dot(a);
-    t[i] = d.dot(b);
-    h[i] = d.dot(n);
-    smin = std::min(smin, s[i]);
-    smax = std::max(smax, s[i]);
-    tmin = std::min(tmin, t[i]);
-    tmax = std::max(tmax, t[i]);
+    local[i] = frame.toLocal(pos[i]);
+    localNormals[i] = Eigen::Vector3d(nrm[i].dot(frame.a), nrm[i].dot(frame.b), nrm[i].dot(frame.n));
+    smin = std::min(smin, local[i].x());
+    smax = std::max(smax, local[i].x());
+    tmin = std::min(tmin, local[i].y());
+    tmax = std::max(tmax, local[i].y());
   }
-  if (smax - smin < spot || tmax - tmin < spot) {
-    return makeError(ErrorCode::Degenerate, "shot layout: the region (" + std::to_string((smax - smin) * 1e3) + " x " +
-                                                std::to_string((tmax - tmin) * 1e3) + " mm) is smaller than one spot");
-  }
-
-  const PointIndex regionIndex(pos);
-  std::vector<Eigen::Vector3d> otherPos;
-  otherPos.reserve(others.size());
-  for (const SurfacePoint& p : others) {
-    if (p.x.allFinite()) otherPos.push_back(p.x.cast<double>());
-  }
-  const PointIndex otherIndex(otherPos);
-  {
-    std::vector<double> nn;
-    const std::size_t step = std::max<std::size_t>(1, pos.size() / 2000);
-    for (std::size_t i = 0; i < pos.size(); i += step) {
-      const auto k = regionIndex.nearest(pos[i], 2);
-      if (k.size() == 2) nn.push_back(std::sqrt(k[1].distance2));
+  detail::RegionRasterParams rp;
+  rp.pointSpacing = std::max(pointSpacing, 1e-5);
+  rp.holeRadius = std::max(holeRadius, 2.0 * pointSpacing);
+  rp.maxHoleArea = spot * spot;
+  rp.margin = spot;
+  rp.cell = std::clamp(0.5 * pointSpacing, 1e-4, 5e-4);
+  const double gridArea = (smax - smin + 2 * rp.margin) * (tmax - tmin + 2 * rp.margin);
+  rp.cell = std::max(rp.cell, std::sqrt(gridArea / 4e6));  // at most about 4 million cells
+  auto nearby = [&](std::span<const SurfacePoint> pts) {
+    std::vector<Eigen::Vector3d> out;
+    for (const SurfacePoint& p : pts) {
+      if (!p.x.allFinite()) continue;
+      const Eigen::Vector3d l = frame.toLocal(p.x.cast<double>());
+      if (l.x() < smin - 2 * spot || l.x() > smax + 2 * spot || l.y() < tmin - 2 * spot || l.y() > tmax + 2 * spot) {
+        continue;
+      }
+      out.push_back(l);
     }
-    std::nth_element(nn.begin(), nn.begin() + static_cast<std::ptrdiff_t>(nn.size() / 2), nn.end());
-    out.pointSpacing = nn.empty() ? 0.0 : nn[nn.size() / 2];
-  }
-  const double tolerance = std::max(params.supportTolerance, 0.75 * out.pointSpacing);
-  const double r = 0.5 * spot;
-
-  auto diskInside = [&](const Eigen::Vector3d& c, const Eigen::Vector3d& nc) {
-    Eigen::Vector3d u = a - a.dot(nc) * nc;
-    if (u.norm() < 1e-6) u = b - b.dot(nc) * nc;
-    u.normalize();
-    const Eigen::Vector3d v = nc.cross(u);
-    for (int m = 0; m < params.rimSamples; ++m) {
-      const double phi = 2 * std::numbers::pi * m / params.rimSamples;
-      const Eigen::Vector3d q = c + r * (std::cos(phi) * u + std::sin(phi) * v);
-      const auto mine = regionIndex.nearest(q, 1);
-      if (mine.empty() || std::sqrt(mine[0].distance2) > tolerance) return false;
-      const auto other = otherIndex.nearest(q, 1);
-      if (!other.empty() && other[0].distance2 < mine[0].distance2) return false;
-    }
-    return true;
+    return out;
   };
+  const std::vector<Eigen::Vector3d> otherLocal = nearby(around.bounding), sharedLocal = nearby(around.shared);
+  Oriented out;
+  out.frame = frame;
+  out.raster = std::make_unique<RegionRaster>(local, localNormals, otherLocal, sharedLocal, rp);
+  const RegionRaster& raster = *out.raster;
 
+  const bool hex = params.pattern == ShotPattern::Hex;
   const double step = spot * (1.0 + params.spacingMargin);
-  const double pitch = (params.pattern == ShotPattern::Hex ? std::sqrt(3.0) / 2 : 1.0) * step;
-  const double shift = params.pattern == ShotPattern::Hex ? step / 2 : 0.0;
-  std::vector<std::pair<double, double>> th;
-  th.reserve(pos.size());
-  for (std::size_t i = 0; i < pos.size(); ++i) th.emplace_back(t[i], h[i]);
-  const Profile across(th, tmin, tmax, params.profileBin);
-
-  std::vector<LayoutShot> ordered;
-  bool forward = true;
-  for (int k = 0;; ++k) {
-    const double arc = r + k * pitch;
-    if (arc > across.total() + 1e-9) break;
-    ++out.rows;
-    const double tk = across.xAtArc(arc);
-    std::vector<std::pair<double, double>> sh;
-    for (std::size_t i = 0; i < pos.size(); ++i) {
-      if (std::abs(t[i] - tk) <= 0.5 * pitch) sh.emplace_back(s[i], h[i]);
+  const double pitch = hex ? std::sqrt(3.0) / 2 * step : step;
+  const double r = 0.5 * spot;
+  auto accepted = [&](const LatticeSite& site) {
+    if (placed.anyWithin(site.x, step)) return false;
+    if (!params.disksInside) return raster.onRegion(site.s, site.t);
+    return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r,
+                        params.rimSamples);
+  };
+  auto grow = [&](double phaseS, double phaseT) {
+    detail::LatticeParams lp;
+    lp.step = step;
+    lp.hexagonal = hex;
+    lp.phaseS = phaseS;
+    lp.phaseT = phaseT;
+    Candidate c;
+    c.phaseS = phaseS;
+    c.phaseT = phaseT;
+    // Sites whose disk may be shot and that keep a step from the sites kept before them (the lattice's
+    // defects on curved skin can bring two closer).
+    SpacingGrid kept(step);
+    for (const std::vector<LatticeSite>& row : detail::growLattice(frame, raster, lp)) {
+      std::vector<LatticeSite> good;
+      for (const LatticeSite& site : row) {
+        ++c.sites;
+        if (!accepted(site) || kept.anyWithin(site.x, spot * (1 - 1e-9))) continue;
+        kept.insert(site.x);
+        good.push_back(site);
+      }
+      c.accepted += good.size();
+      if (!good.empty()) c.rows.push_back(std::move(good));
     }
-    if (sh.empty()) continue;
-    const Profile along(sh, smin, smax, params.profileBin);
-    std::vector<LayoutShot> row;
-    for (int j = 0;; ++j) {
-      const double m = r + (k % 2 ? shift : 0.0) + j * step;
-      if (m > along.total() + 1e-9) break;
-      const double sj = along.xAtArc(m);
-      const Eigen::Vector3d site = centroid + sj * a + tk * b + along.heightAt(sj) * n;
-      ++out.candidates;
-      const auto kernel = regionIndex.withinRadius(site, params.kernelRadius);
-      if (kernel.empty()) {
-        ++out.rejectedOutside;
-        continue;
-      }
-      Eigen::Vector3d p = Eigen::Vector3d::Zero(), q = Eigen::Vector3d::Zero();
-      for (const Neighbor& nb : kernel) {
-        p += pos[nb.index];
-        q += nrm[nb.index];
-      }
-      p /= static_cast<double>(kernel.size());
-      if (q.norm() < 1e-9) {
-        ++out.rejectedOutside;
-        continue;
-      }
-      q.normalize();
-      p = site + (p - site).dot(q) * q;  // onto the kernel's surface along its normal: the lattice site stays
-      if (params.disksInside && !diskInside(p, q)) {
-        ++out.rejectedOutside;
-        continue;
-      }
-      row.push_back({p, q, k});
+    return c;
+  };
+  const int phases = params.phaseSteps;
+  for (int i = 0; i < phases; ++i) {
+    for (int j = 0; j < phases; ++j) {
+      Candidate c = grow(step * i / phases, pitch * j / phases);
+      if (c.accepted > out.lattice.accepted || out.lattice.sites == 0) out.lattice = std::move(c);
     }
-    if (row.empty()) continue;
-    if (!forward) std::reverse(row.begin(), row.end());
-    forward = !forward;
-    ordered.insert(ordered.end(), row.begin(), row.end());
   }
+  const double s0 = out.lattice.phaseS, t0 = out.lattice.phaseT;
+  for (int i = -2; i <= 2; ++i) {
+    for (int j = -2; j <= 2; ++j) {
+      if (i == 0 && j == 0) continue;
+      Candidate c = grow(s0 + step * i / (4.0 * phases), t0 + pitch * j / (4.0 * phases));
+      if (c.accepted > out.lattice.accepted) out.lattice = std::move(c);
+    }
+  }
+  return out;
+}
 
-  // No two disks overlap: drop a shot nearer than one spot (along the surface) to one already kept.
-  const double minDistance = spot * (1.0 - 1e-6);
-  for (const LayoutShot& shot : ordered) {
-    bool clear = true;
-    for (const LayoutShot& kept : out.shots) {
-      if ((kept.position - shot.position).squaredNorm() < spot * spot * 1.1 &&
-          surfaceDistance(kept.position, kept.normal, shot.position, shot.normal) < minDistance) {
-        clear = false;
-        break;
+}  // namespace
+
+const char* toString(ShotPattern pattern) {
+  return pattern == ShotPattern::Hex ? "hex" : "s-path";
+}
+
+Expected<RegionShotLayout> layoutShots(std::span<const SurfacePoint> region, std::span<const SurfacePoint> others,
+                                       const ShotLayoutParams& params) {
+  RegionSurroundings around;
+  around.bounding = others;
+  return layoutShotsWithin(region, around, params);
+}
+
+Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> region, const RegionSurroundings& around,
+                                             const ShotLayoutParams& params) {
+  const double spot = params.spotDiameter;
+  if (!std::isfinite(spot) || spot <= 0) return makeError(ErrorCode::InvalidArgument, "shot layout: spot must be > 0");
+  if (!(params.kernelRadius > 0) || params.rimSamples < 4 || params.phaseSteps < 1 || params.phaseSteps > 64 ||
+      !(params.spacingMargin >= 0 && params.spacingMargin < 0.5)) {
+    return makeError(ErrorCode::InvalidArgument,
+                     "shot layout: kernel radius, rim samples, phase steps or spacing margin invalid");
+  }
+  if (region.size() < 10) {
+    return makeError(ErrorCode::Degenerate,
+                     "shot layout: the region has " + std::to_string(region.size()) + " points (at least 10 needed)");
+  }
+  std::vector<Eigen::Vector3d> pos(region.size()), nrm(region.size());
+  Eigen::Vector3d meanNormal = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < region.size(); ++i) {
+    pos[i] = region[i].x.cast<double>();
+    nrm[i] = region[i].n.cast<double>();
+    if (!pos[i].allFinite()) return makeError(ErrorCode::InvalidArgument, "shot layout: a region point is not finite");
+    if (!nrm[i].allFinite() || nrm[i].squaredNorm() < 0.25) {
+      return makeError(ErrorCode::InvalidArgument, "shot layout: region point " + std::to_string(i) +
+                                                       " has no valid normal (estimate normals first)");
+    }
+    nrm[i].normalize();
+    meanNormal += nrm[i];
+  }
+  const RegionFrame paper = chooseFrame(pos, meanNormal);
+  RegionShotLayout out;
+  {
+    double smin = std::numeric_limits<double>::infinity(), smax = -smin, tmin = smin, tmax = -smin;
+    for (const Eigen::Vector3d& p : pos) {
+      const Eigen::Vector3d l = paper.toLocal(p);
+      smin = std::min(smin, l.x());
+      smax = std::max(smax, l.x());
+      tmin = std::min(tmin, l.y());
+      tmax = std::max(tmax, l.y());
+    }
+    if (smax - smin < spot || tmax - tmin < spot) {
+      return makeError(ErrorCode::Degenerate, "shot layout: the region (" + std::to_string((smax - smin) * 1e3) +
+                                                  " x " + std::to_string((tmax - tmin) * 1e3) +
+                                                  " mm) is smaller than one spot");
+    }
+  }
+  const PointIndex regionIndex(pos);
+  out.pointSpacing = medianSpacing(regionIndex, pos);
+  out.holeRadius = std::max(params.supportTolerance, samplingHoleRadius(regionIndex, pos, nrm, out.pointSpacing));
+
+  // The paper's orientation (rows along the longer extent); the hexagonal layout also tries the lattice
+  // turned by 15, 30 and 45 degrees (30 is the rows across: the lattice repeats every 60) and keeps the
+  // one that holds most shots.
+  std::vector<RegionFrame> frames{paper};
+  if (params.pattern == ShotPattern::Hex) {
+    for (const double deg : {15.0, 30.0, 45.0}) {
+      const double th = deg * std::numbers::pi / 180.0;
+      RegionFrame turned = paper;
+      turned.a = (std::cos(th) * paper.a + std::sin(th) * paper.b).normalized();
+      turned.b = paper.n.cross(turned.a);
+      frames.push_back(turned);
+    }
+  }
+  SpacingGrid placed(spot);
+  for (const LayoutShot& p : around.placed) {
+    if (!p.position.allFinite())
+      return makeError(ErrorCode::InvalidArgument, "shot layout: a placed shot is not finite");
+    placed.insert(p.position);
+  }
+  std::optional<Oriented> best;
+  for (const RegionFrame& frame : frames) {
+    Oriented o = layoutInFrame(frame, pos, nrm, around, placed, out.pointSpacing, out.holeRadius, params);
+    if (params.fillGaps) {
+      o.gapShots =
+          fillGaps(o.frame, *o.raster, o.lattice.rows, spot * (1.0 + params.spacingMargin), 0.5 * spot, placed, params);
+    }
+    if (!best || o.lattice.accepted + o.gapShots > best->lattice.accepted + best->gapShots) best = std::move(o);
+  }
+  const RegionFrame& frame = best->frame;
+  const RegionRaster& raster = *best->raster;
+  out.rowDirection = frame.a;
+  out.stackDirection = frame.b;
+  out.area = static_cast<double>(raster.regionCells()) * raster.cell() * raster.cell();
+  out.candidates = best->lattice.sites;
+  out.rejectedOutside = best->lattice.sites - best->lattice.accepted;
+
+  out.gapShots = best->gapShots;
+
+  // S order; normals from the averaging kernel; no two disks nearer than a spot along the surface.
+  const double minDistance = spot * (1.0 - 1e-9);
+  bool forward = true;
+  for (const std::vector<LatticeSite>& row : best->lattice.rows) {
+    std::vector<LayoutShot> shots;
+    for (const LatticeSite& site : row) {
+      Eigen::Vector3d q = Eigen::Vector3d::Zero();
+      for (const Neighbor& nb : regionIndex.withinRadius(site.x, params.kernelRadius)) q += nrm[nb.index];
+      const Eigen::Vector3d normal =
+          q.norm() > 1e-9 ? Eigen::Vector3d(q.normalized()) : detail::surfaceNormal(frame, raster, site.s, site.t);
+      shots.push_back({site.x, normal, out.rows});
+    }
+    if (!forward) std::reverse(shots.begin(), shots.end());
+    forward = !forward;
+    std::size_t keptInRow = 0;
+    for (const LayoutShot& shot : shots) {
+      bool clear = !placed.anyWithin(shot.position, minDistance);
+      for (const LayoutShot& kept : out.shots) {
+        if (!clear) break;
+        if ((kept.position - shot.position).squaredNorm() < 1.1 * spot * spot &&
+            surfaceDistance(kept.position, kept.normal, shot.position, shot.normal) < minDistance) {
+          clear = false;
+          break;
+        }
       }
-    }
-    if (clear) {
+      if (!clear) {
+        ++out.rejectedSpacing;
+        continue;
+      }
       out.shots.push_back(shot);
-    } else {
-      ++out.rejectedSpacing;
+      ++keptInRow;
     }
+    if (keptInRow > 0) ++out.rows;
   }
   return out;
 }

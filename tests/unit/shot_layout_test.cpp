@@ -138,3 +138,59 @@ TEST(ShotLayout, BadRegionsGetAReason) {
   zero.spotDiameter = 0;
   EXPECT_FALSE(layoutShots(flatPatch(0.02, 0.0005).points, {}, zero));
 }
+
+namespace {
+
+/// A geodesic disk of radius 30 mm on a sphere of radius R (flat when R is 0), 4000 points sampled at random.
+std::vector<SurfacePoint> randomCap(double R) {
+  std::uint64_t state = 12345;
+  auto uniform = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  std::vector<SurfacePoint> cap;
+  for (int i = 0; i < 4000; ++i) {
+    const double rho = 0.03 * std::sqrt(uniform()), phi = 2 * std::numbers::pi * uniform();
+    if (R == 0) {
+      cap.push_back(point({rho * std::cos(phi), rho * std::sin(phi), 0}, Eigen::Vector3d::UnitZ()));
+      continue;
+    }
+    const double th = rho / R;  // close to uniform by area for a cap this small
+    const Eigen::Vector3d n(std::sin(th) * std::cos(phi), std::sin(th) * std::sin(phi), std::cos(th));
+    cap.push_back(point(R * n, n));
+  }
+  return cap;
+}
+
+}  // namespace
+
+TEST(ShotLayout, RandomlySampledCapsHexBeatsSPathWithoutOverlap) {
+  // Flat: 174 hexagonal disks (76 %) fit the 30 mm disk (centres within 28 mm: about 177 on the ideal
+  // lattice), the square lattice 151 (66 %); on a sphere of radius 70 mm (a cheek) the hexagonal lattice
+  // loses a few to the curvature (162, 71 %; square 146).
+  for (const double R : {0.0, 0.07}) {
+    const std::vector<SurfacePoint> cap = randomCap(R);
+    ShotLayoutParams sp;
+    sp.pattern = ShotPattern::SPath;
+    auto square = layoutShots(cap, {}, sp);
+    auto hex = layoutShots(cap, {}, {});
+    ASSERT_TRUE(square && hex);
+    auto cs = evaluateCoverage(cap, disks(*square), {0.004});
+    auto ch = evaluateCoverage(cap, disks(*hex), {0.004});
+    ASSERT_TRUE(cs && ch);
+    EXPECT_NEAR(ch->area, R == 0 ? std::numbers::pi * 9e-4 : 2 * std::numbers::pi * R * R * (1 - std::cos(0.03 / R)),
+                0.02 * ch->area)
+        << "area estimate";
+    std::cout << "cap R " << R << ": s-path " << square->shots.size() << " Phi " << cs->coveredFraction << ", hex "
+              << hex->shots.size() << " Phi " << ch->coveredFraction << "\n";
+    EXPECT_GT(ch->coveredFraction, R == 0 ? 0.74 : 0.70) << R;
+    EXPECT_GT(ch->coveredFraction, (R == 0 ? 1.1 : 1.05) * cs->coveredFraction) << R;
+    EXPECT_LT(ch->overlapFraction, 1e-4) << R;
+    EXPECT_LT(cs->overlapFraction, 1e-4) << R;
+    for (const LayoutShot& s : hex->shots) {  // every disk inside the cap (geodesic distance from the pole)
+      const double rho = R == 0 ? std::hypot(s.position.x(), s.position.y())
+                                : R * std::acos(std::clamp(s.position.normalized().z(), -1.0, 1.0));
+      EXPECT_LE(rho, 0.028 + 3e-4) << s.position.transpose();
+    }
+  }
+}

@@ -73,8 +73,11 @@ struct FrontalView {
 
 struct SegmentationParams {
   FaceRegionParams regions;
-  double depthTolerance = 0.004;  ///< m: a point farther than this behind the nearest surface seen is hidden
-  int depthCell = 3;              ///< px: size of the z-buffer cells built from the cloud itself
+  /// m: a point farther than this behind the nearest surface seen in its cell is hidden, beyond the depth
+  /// its own surface spans across the cell at its angle to the view (so skin seen at a grazing angle is not
+  /// hidden by itself; what is hidden behind the face lies centimetres back)
+  double depthTolerance = 0.004;
+  int depthCell = 2;  ///< px: size of the z-buffer cells built from the cloud itself
 };
 
 struct SegmentationResult {

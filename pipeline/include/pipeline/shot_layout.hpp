@@ -1,19 +1,21 @@
 #pragma once
 // Laser shots over one region of skin, as rows visited in S order (boustrophedon). The rows run along the
 // region's longer extent (the in-plane direction across which the region is narrowest is the one the rows
-// are stacked along: horizontal rows on the forehead, vertical ones on the nose). Distances are measured
-// along the surface: row positions and shot steps follow the region's height profile, as the paper's
-// strip width d_s = spot / cos(o_x) does for one strip.
+// are stacked along: horizontal rows on the forehead, vertical ones on the nose).
 //  - SPath: the paper's layout, rows one spot apart, shots one spot apart along each row (square lattice,
 //    pi/4 = 78.5 % on an infinite plane);
 //  - Hex: rows spot * sqrt(3) / 2 apart, every other row shifted by half a spot (hexagonal lattice,
 //    pi / (2 sqrt 3) = 90.7 % on an infinite plane).
-// The first row lies half a spot inside the region, the last partial row is kept, every row is visited.
-// With disksInside (the default) a shot is kept only if its whole disk lies on the region: points on the
-// disk's rim must have a region point nearer than any point of another region, within the sampling
-// tolerance (this follows concave outlines and holes). Shot position and normal are the mean over the
-// region points within the averaging kernel (the paper's k_avg). No two shots of the layout are closer than
-// one spot (disks never overlap).
+// The region is rasterised as a height field over its own plane; the lattice is grown on that surface row
+// by row with exact 3D distances between neighbours (so spacing holds along the surface, as the paper's
+// strip width d_s = spot / cos(o_x) does for one strip), and its phase (where row 0 and its first shot
+// lie) is searched for the most shots in the region. Partial rows at the edges are kept, every row is
+// visited. With disksInside (the default) a shot is kept only if its whole disk lies on the region: rim
+// and inner points of the disk, on the tangent plane, must fall on region cells (region points nearer
+// than any point of another region; this follows concave outlines and holes). Each shot's normal is the
+// normalised mean normal of the region points within the averaging kernel (the paper's k_avg); its
+// position is on the surface fitted to them. No two shots of the layout are closer than one spot along
+// the surface (a final check drops any that are).
 #include <Eigen/Core>
 #include <span>
 #include <string>
@@ -31,13 +33,17 @@ struct ShotLayoutParams {
   ShotPattern pattern = ShotPattern::Hex;
   double spotDiameter = 0.004;  ///< m
   bool disksInside = true;
-  double kernelRadius = 0.0015;      ///< m, k_avg: region points averaged into a shot's position and normal
-  double supportTolerance = 0.0005;  ///< m, least rim tolerance; raised to 0.75 x the region's point spacing
-  int rimSamples = 16;               ///< points checked on each disk's rim
-  double profileBin = 0.0005;        ///< m, bin width of the height profiles that give surface distances
-  /// Relative margin added to the row pitch and the shot step, for the error of the profiles' surface
-  /// distances (so that neighbours never come out closer than one spot).
+  double kernelRadius = 0.0015;  ///< m, k_avg: region points averaged into a shot's normal
+  /// m, least radius of the sampling holes closed in the region's raster; raised to what the sampling
+  /// needs (the 99.5th percentile of the distance from a random spot of the surface to its nearest sample)
+  double supportTolerance = 0.0005;
+  int rimSamples = 24;  ///< points checked on each disk's rim (and half as many at 0.6 of the radius)
+  /// Relative margin added to the distance between neighbouring shots (for the surface's sampling error).
   double spacingMargin = 0.002;
+  int phaseSteps = 12;  ///< lattice phases tried along and across the rows (phaseSteps^2 lattices)
+  /// Then add a disk wherever one still fits (along ragged edges, at the lattice's defects on curved skin),
+  /// nearest the region's edge first; it joins the nearest row.
+  bool fillGaps = true;
 };
 
 struct LayoutShot {
@@ -47,14 +53,25 @@ struct LayoutShot {
 };
 
 struct RegionShotLayout {
-  std::vector<LayoutShot> shots;  ///< in visiting (S) order
-  int rows = 0;                   ///< rows the region spans (including rows where no disk fits)
+  std::vector<LayoutShot> shots;                              ///< in visiting (S) order
+  int rows = 0;                                               ///< rows holding at least one shot
   Eigen::Vector3d rowDirection = Eigen::Vector3d::UnitX();    ///< along the rows
   Eigen::Vector3d stackDirection = Eigen::Vector3d::UnitY();  ///< across the rows
-  std::size_t candidates = 0;                                 ///< lattice sites looked at
-  std::size_t rejectedOutside = 0;                            ///< sites whose disk would leave the region
+  std::size_t candidates = 0;       ///< lattice sites of the chosen phase over the region's grid
+  std::size_t rejectedOutside = 0;  ///< of those, sites whose disk would leave the region
   std::size_t rejectedSpacing = 0;  ///< sites dropped because another shot was nearer than a spot
+  std::size_t gapShots = 0;         ///< shots added off the lattice where a disk still fitted
   double pointSpacing = 0;          ///< m, median nearest-neighbour distance of the region's points
+  double holeRadius = 0;            ///< m, sampling holes closed in the region's raster
+  double area = 0;                  ///< m^2, the region's raster area projected on its plane
+};
+
+/// What lies around a region when several are planned together.
+struct RegionSurroundings {
+  std::span<const SurfacePoint> bounding;  ///< points no disk may cover (unselected regions, unlabelled skin)
+  /// Points of neighbouring selected regions that a disk may cover across the seam (no shot centre on them).
+  std::span<const SurfacePoint> shared;
+  std::span<const LayoutShot> placed;  ///< shots planned already: every new shot keeps one spot clear of them
 };
 
 /// `region`: the region's points (with normals); `others`: points of the cloud outside the region (other
@@ -62,5 +79,8 @@ struct RegionShotLayout {
 /// without a valid normal, or is smaller than one spot.
 Expected<RegionShotLayout> layoutShots(std::span<const SurfacePoint> region, std::span<const SurfacePoint> others,
                                        const ShotLayoutParams& params);
+/// The same within surroundings: bounded by `bounding`, disks may reach over `shared`, clear of `placed`.
+Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> region, const RegionSurroundings& around,
+                                             const ShotLayoutParams& params);
 
 }  // namespace skinlaser

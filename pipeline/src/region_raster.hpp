@@ -1,0 +1,82 @@
+#pragma once
+// A region of skin as a height field over its own plane, rasterised: in the region's frame (origin, a, b
+// in the plane, n out of the skin) each cell of the (s, t) grid holds the surface height h and whether it
+// lies on the region. Used by the shot layout for lattice construction and for the disk-inside test.
+//  - height: from the region points within two point spacings of the cell, each extrapolated to the cell
+//    along its tangent plane (first order, from its normal), Gaussian-weighted; cells beyond that reach take
+//    the nearest filled cell's height, so the surface extends flat past the region's edge;
+//  - on the region: the nearest region point is within half a spacing (plus half a cell) and nearer than
+//    every point of the other regions at about the same height, after closing the sampling holes (and
+//    filling small enclosed holes that no other point lies in).
+#include <Eigen/Core>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace skinlaser::detail {
+
+struct RegionFrame {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a = Eigen::Vector3d::UnitX();  ///< along the rows
+  Eigen::Vector3d b = Eigen::Vector3d::UnitY();  ///< across the rows
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  ///< out of the skin
+
+  Eigen::Vector3d toLocal(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - origin;
+    return {d.dot(a), d.dot(b), d.dot(n)};
+  }
+  Eigen::Vector3d toWorld(double s, double t, double h) const { return origin + s * a + t * b + h * n; }
+};
+
+struct RegionRasterParams {
+  double cell = 0.00025;                ///< m
+  double pointSpacing = 0.0005;         ///< m, median nearest-neighbour distance of the region's points
+  double holeRadius = 0.001;            ///< m, sampling holes up to this radius are closed
+  double maxHoleArea = 4e-6;            ///< m^2, larger enclosed holes without other points stay holes
+  double margin = 0.004;                ///< m, the grid extends this far past the region's points
+  double otherHeightTolerance = 0.004;  ///< m, other points farther off the region's surface do not bound it
+};
+
+class RegionRaster {
+ public:
+  /// `local`/`normals`: the region's points and normals in the frame; `others`: points that bound the
+  /// region; `shared`: points of neighbouring regions that a disk may cover but no shot centre may sit on
+  /// (all in the frame).
+  RegionRaster(std::span<const Eigen::Vector3d> local, std::span<const Eigen::Vector3d> normals,
+               std::span<const Eigen::Vector3d> others, std::span<const Eigen::Vector3d> shared,
+               const RegionRasterParams& params);
+
+  bool inGrid(double s, double t) const;
+  /// On the region (nearest cell).
+  bool onRegion(double s, double t) const;
+  /// On the region or a shared neighbour (what a disk may cover).
+  bool onSelection(double s, double t) const;
+  /// m, distance (in the plane) from (s, t) to the nearest cell off the region; 0 off the region.
+  double edgeDistance(double s, double t) const;
+  /// m, the same for the region with its shared neighbours (what a disk may cover).
+  double selectionEdgeDistance(double s, double t) const;
+  /// Surface height, bilinear between cell centres (clamped at the grid's edge).
+  double height(double s, double t) const;
+  double cell() const { return m_cell; }
+  double sBegin() const { return m_s0; }
+  double sEnd() const { return m_s0 + m_cols * m_cell; }
+  double tBegin() const { return m_t0; }
+  double tEnd() const { return m_t0 + m_rows * m_cell; }
+  std::size_t regionCells() const;
+
+ private:
+  std::size_t index(int col, int row) const {
+    return static_cast<std::size_t>(row) * static_cast<std::size_t>(m_cols) + static_cast<std::size_t>(col);
+  }
+  /// Cells whose nearest inside point is within reach and nearer than any outside point, with sampling
+  /// holes closed and small enclosed holes filled.
+  std::vector<float> distanceToOff(const std::vector<std::uint8_t>& mask) const;
+  std::vector<std::uint8_t> closedMask(const std::vector<float>& nearestIn, const std::vector<float>& nearestOut,
+                                       float reach2, const RegionRasterParams& params) const;
+  double m_cell = 0, m_s0 = 0, m_t0 = 0;
+  int m_cols = 0, m_rows = 0;
+  std::vector<std::uint8_t> m_mask, m_selection;
+  std::vector<float> m_height, m_edge, m_selectionEdge;
+};
+
+}  // namespace skinlaser::detail

@@ -1,0 +1,162 @@
+#include "pipeline/shot_plan.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "pipeline/surface_distance.hpp"
+
+namespace skinlaser {
+
+namespace {
+constexpr double kTiltStep = 1.0 * std::numbers::pi / 180.0;
+}  // namespace
+
+Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
+                             std::span<const FaceRegion> regions, const ShotPlanParams& params) {
+  if (labels.size() != points.size()) {
+    return makeError(ErrorCode::InvalidArgument, "shot plan: " + std::to_string(labels.size()) + " labels for " +
+                                                     std::to_string(points.size()) + " points");
+  }
+  if (regions.empty()) return makeError(ErrorCode::InvalidArgument, "shot plan: no region selected");
+  if (!(params.repetitionRate > 0)) return makeError(ErrorCode::InvalidArgument, "shot plan: repetition rate <= 0");
+  const double spot = params.layout.spotDiameter;
+  ShotPlan plan;
+  std::vector<std::vector<SurfacePoint>> insides;
+  std::vector<LayoutShot> placed;
+  for (FaceRegion r : regions) {
+    RegionPlan rp;
+    rp.region = r;
+    rp.name = toString(r);
+    rp.maxToolSpeed = spot * params.repetitionRate;
+    std::vector<SurfacePoint> inside, bounding, shared;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (labels[i] == r) {
+        inside.push_back(points[i]);
+      } else if (params.disksCrossSeams && std::find(regions.begin(), regions.end(), labels[i]) != regions.end()) {
+        shared.push_back(points[i]);
+      } else {
+        bounding.push_back(points[i]);
+      }
+    }
+    RegionSurroundings around;
+    around.bounding = bounding;
+    around.shared = shared;
+    around.placed = placed;
+    auto layout = layoutShotsWithin(inside, around, params.layout);
+    insides.push_back(std::move(inside));
+    if (!layout) {
+      rp.error = Error{layout.error().code, rp.name + ": " + layout.error().message};
+      plan.regions.push_back(std::move(rp));
+      continue;
+    }
+    placed.insert(placed.end(), layout->shots.begin(), layout->shots.end());
+    // Seams: a shot nearer than one spot (along the surface) to a shot of a region planned before goes.
+    for (const LayoutShot& s : layout->shots) {
+      bool clear = true;
+      for (const RegionPlan& other : plan.regions) {
+        for (const PlannedShot& o : other.shots) {
+          if ((o.position - s.position).squaredNorm() < 1.1 * spot * spot &&
+              surfaceDistance(o.position, o.normal, s.position, s.normal) < spot * (1 - 1e-6)) {
+            clear = false;
+            break;
+          }
+        }
+        if (!clear) break;
+      }
+      if (!clear) {
+        ++rp.droppedAtSeams;
+        continue;
+      }
+      PlannedShot shot;
+      shot.position = s.position;
+      shot.normal = s.normal;
+      shot.row = s.row;
+      auto pose = toolPoseForShot(s.position, s.normal, params.tool);
+      if (!pose) {
+        shot.unreachable = pose.error().message;
+        ++rp.unreachable;
+        rp.shots.push_back(std::move(shot));
+        continue;
+      }
+      shot.pose = *pose;
+      rp.shots.push_back(std::move(shot));
+    }
+    if (params.checkReachability) {
+      Joints seed = params.seed;
+      bool first = true;
+      for (PlannedShot& shot : rp.shots) {
+        if (!shot.unreachable.empty()) continue;
+        // The first shot may take any arm branch; the next ones stay on the previous shot's branch.
+        auto reach = [&](const Pose& T_B_E) {
+          return first ? findReachable(T_B_E, seed) : checkReachable(T_B_E, seed);
+        };
+        auto q = reach(shot.pose.T_B_E);
+        // Near a wrist singularity or a joint limit: the beam tilted off the normal by a few degrees.
+        if (!q) {
+          const Eigen::Vector3d u = shot.normal.unitOrthogonal(), v = shot.normal.cross(u);
+          for (double tilt = kTiltStep; tilt <= params.maxBeamTilt + 1e-12 && !q; tilt += kTiltStep) {
+            for (int k = 0; k < 8 && !q; ++k) {
+              const double phi = 2 * std::numbers::pi * k / 8;
+              const Eigen::Vector3d n =
+                  std::cos(tilt) * shot.normal + std::sin(tilt) * (std::cos(phi) * u + std::sin(phi) * v);
+              auto pose = toolPoseForShot(shot.position, n, params.tool);
+              if (!pose) continue;
+              if (auto tilted = reach(pose->T_B_E)) {
+                q = tilted;
+                shot.pose = *pose;
+                shot.beamTilt = tilt;
+              }
+            }
+          }
+        }
+        if (q) {
+          shot.joints = *q;
+          seed = *q;
+          first = false;
+          if (shot.beamTilt > 0) ++rp.tilted;
+        } else {
+          shot.unreachable = q.error().message;
+          ++rp.unreachable;
+        }
+      }
+    }
+    for (std::size_t i = 1; i < rp.shots.size(); ++i) {
+      rp.pathLength += (rp.shots[i].position - rp.shots[i - 1].position).norm();
+    }
+    rp.treatmentTime = static_cast<double>(rp.shots.size()) / params.repetitionRate;
+    plan.regions.push_back(std::move(rp));
+  }
+  // Coverage of each region by every shot of the plan (disks may reach over a seam), and of them all.
+  std::vector<ShotDisk> all;
+  for (const RegionPlan& rp : plan.regions) {
+    for (const PlannedShot& s : rp.shots) all.push_back({s.position, s.normal});
+  }
+  CoverageParams cp;
+  cp.spotDiameter = spot;
+  std::vector<SurfacePoint> allSelected;
+  std::vector<double> allAreas;
+  for (std::size_t k = 0; k < plan.regions.size(); ++k) {
+    const std::vector<SurfacePoint>& inside = insides[k];
+    if (inside.empty()) continue;
+    std::vector<double> areas;
+    if (params.pointArea > 0) {
+      areas.assign(inside.size(), params.pointArea);
+    } else if (auto a = estimatePointAreas(inside, cp.areaNeighbors)) {
+      areas = std::move(*a);
+    } else {
+      continue;
+    }
+    if (auto c = evaluateCoverage(inside, all, cp, areas)) plan.regions[k].coverage = *c;
+    allSelected.insert(allSelected.end(), inside.begin(), inside.end());
+    allAreas.insert(allAreas.end(), areas.begin(), areas.end());
+  }
+  if (!allSelected.empty()) {
+    if (auto c = evaluateCoverage(allSelected, all, cp, allAreas)) plan.coverage = *c;
+  }
+  return plan;
+}
+
+}  // namespace skinlaser
