@@ -8,5 +8,7 @@ void registerSnapshotCommand(CLI::App& app);
 void registerConfigCommand(CLI::App& app);
 void registerDemoCommand(CLI::App& app);
 void registerSimCommand(CLI::App& app);
+void registerSegmentCommand(CLI::App& app);
+void registerPlanCommand(CLI::App& app);
 
 }  // namespace skinlaser::app

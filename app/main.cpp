@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   skinlaser::app::registerConfigCommand(app);
   skinlaser::app::registerDemoCommand(app);
   skinlaser::app::registerSimCommand(app);
+  skinlaser::app::registerSegmentCommand(app);
+  skinlaser::app::registerPlanCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

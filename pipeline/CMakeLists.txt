@@ -25,6 +25,8 @@ add_library(skinlaser_pipeline
   src/surface_lattice.cpp
   src/shot_layout.cpp
   src/shot_plan.cpp
+  src/plan_json.cpp
+  src/scan_frontal.cpp
 )
 add_library(skinlaser::pipeline ALIAS skinlaser_pipeline)
 target_include_directories(skinlaser_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

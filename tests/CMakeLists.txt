@@ -138,3 +138,7 @@ laser_add_test(shot_plan_test
   SOURCES unit/shot_plan_test.cpp
   LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS unit)
 add_dependencies(shot_plan_test skinlaser_assets)
+laser_add_test(plan_cli_test
+  SOURCES integration/plan_cli_test.cpp
+  LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration)
+add_dependencies(plan_cli_test skinlaser skinlaser_assets)

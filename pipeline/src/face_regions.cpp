@@ -9,8 +9,8 @@ namespace skinlaser {
 
 namespace {
 
-const std::array<const char*, 8> kNames = {"none",      "left_cheek", "left_jaw", "right_cheek",
-                                           "right_jaw", "forehead",   "nose",     "upper_lip"};
+const std::array<const char*, 9> kNames = {"none",     "left_cheek", "left_jaw",  "right_cheek", "right_jaw",
+                                           "forehead", "nose",       "upper_lip", "custom"};
 
 Eigen::Vector2d meanOf(const Landmarks2d& l, int first, int last) {
   Eigen::Vector2d m = Eigen::Vector2d::Zero();

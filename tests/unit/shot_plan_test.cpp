@@ -7,22 +7,20 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "pipeline/cell_config.hpp"
 #include "pipeline/cloud_io.hpp"
-#include "pipeline/mesh.hpp"
 #include "pipeline/point_index.hpp"
 #include "pipeline/surface_distance.hpp"
+#include "seated_head.hpp"
 
 using namespace skinlaser;
 
 namespace {
 
-constexpr double kDensity = 1.2e6;  // points per m^2 sampled from the mesh
+constexpr double kDensity = test::kSeatedHeadDensity;
 
 struct SeatedHead {
   std::vector<SurfacePoint> points;
@@ -33,38 +31,12 @@ struct SeatedHead {
 const SeatedHead& seatedHead() {
   static const SeatedHead h = [] {
     SeatedHead out;
-    const CellConfig config = defaultCellConfig();
-    auto mesh = loadMesh(std::string(LASER_ASSET_DIR) + "/builtin_head.glb");
-    EXPECT_TRUE(mesh);
-    MeshSamplingParams sp;
-    sp.density = kDensity;
-    auto cloud = sampleMesh(*mesh, sp);
-    EXPECT_TRUE(cloud);
-    const Pose& T_B_H = config.sim.T_B_F;
-    for (SurfacePoint p : cloud->points) {
-      p.x = (T_B_H * p.x.cast<double>()).cast<float>();
-      p.n = (T_B_H.linear() * p.n.cast<double>()).cast<float>();
-      out.points.push_back(p);
-    }
-    Eigen::Matrix3d R;
-    R.col(0) = Eigen::Vector3d::UnitX();
-    R.col(1) = -Eigen::Vector3d::UnitY();
-    R.col(2) = -Eigen::Vector3d::UnitZ();
-    FrontalView view;
-    view.T_W_C = T_B_H * makePose(R, {0.0, 0.0, 0.4});
-    out.camera = view.T_W_C.translation();
-    std::ifstream f(std::string(LASER_ASSET_DIR) + "/builtin_head_landmarks.json");
-    const nlohmann::json j = nlohmann::json::parse(f);
-    Landmarks2d landmarks;
-    const Pose T_C_B = view.T_W_C.inverse();
-    for (std::size_t i = 0; i < 68; ++i) {
-      const Eigen::Vector3d l(j["landmarks"][i][0].get<double>(), j["landmarks"][i][1].get<double>(),
-                              j["landmarks"][i][2].get<double>());
-      landmarks[i] = view.intrinsics.project(T_C_B * (T_B_H * l));
-    }
-    auto s = segmentFace(out.points, landmarks, view);
+    const test::SeatedHead head = test::makeSeatedHead();
+    out.points = head.points;
+    out.camera = head.camera;
+    auto s = segmentFace(out.points, head.landmarks, head.view);
     EXPECT_TRUE(s);
-    out.labels = s->labels;
+    if (s) out.labels = s->labels;
     return out;
   }();
   return h;

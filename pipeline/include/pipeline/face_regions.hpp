@@ -30,12 +30,13 @@ enum class FaceRegion : std::uint8_t {
   Forehead = 5,
   Nose = 6,
   UpperLip = 7,
+  Custom = 8,  ///< drawn by the operator (customRegionMask) or a whole cloud; never produced by segmentFace
 };
 inline constexpr std::array<FaceRegion, 7> kFaceRegions = {
     FaceRegion::LeftCheek, FaceRegion::LeftJaw, FaceRegion::RightCheek, FaceRegion::RightJaw,
     FaceRegion::Forehead,  FaceRegion::Nose,    FaceRegion::UpperLip};
 
-/// "left_cheek", "left_jaw", "right_cheek", "right_jaw", "forehead", "nose", "upper_lip" ("none").
+/// "left_cheek", "left_jaw", "right_cheek", "right_jaw", "forehead", "nose", "upper_lip", "custom" ("none").
 const char* toString(FaceRegion region);
 std::optional<FaceRegion> parseFaceRegion(std::string_view name);
 

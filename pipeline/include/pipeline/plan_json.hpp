@@ -1,0 +1,24 @@
+#pragma once
+// plan.json: a shot plan as a file any tool can read (format in docs/plan_format.md). Positions in metres
+// in the base frame B, unit normals out of the skin, UR pose vectors [x y z rx ry rz] (axis-angle) of the
+// flange, joints in radians, with the coverage evaluator's figures per region and over all of them.
+#include <string>
+
+#include "pipeline/error.hpp"
+#include "pipeline/shot_plan.hpp"
+
+namespace skinlaser {
+
+struct PlanJsonInfo {
+  ShotPattern pattern = ShotPattern::Hex;
+  double spotDiameter = 0.004;   ///< m
+  double repetitionRate = 10.0;  ///< Hz
+  bool disksCrossSeams = false;
+  std::string source;  ///< what was planned on (a scan folder or a cloud file)
+};
+
+std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info);
+/// Writes through a temporary file and a rename, so a reader never sees half a plan.
+Expected<void> writePlanJson(const std::string& path, const ShotPlan& plan, const PlanJsonInfo& info);
+
+}  // namespace skinlaser
