@@ -76,6 +76,7 @@ void runPlan(const PlanOptions& options) {
   params.tool.T_E_L = config.endEffector.T_E_L;
   params.disksCrossSeams = options.acrossSeams;
 
+  const std::vector<FaceRegion> requested = parseRegions(options.regions);  // checked before any file is read
   Cloud cloud;
   std::vector<FaceRegion> labels, regions;
   if (!options.scanDir.empty()) {
@@ -91,7 +92,7 @@ void runPlan(const PlanOptions& options) {
     for (std::int32_t l : cloud.labels) {
       labels.push_back(l >= 1 && l <= 7 ? static_cast<FaceRegion>(l) : FaceRegion::None);
     }
-    regions = parseRegions(options.regions);
+    regions = requested;
   } else {
     if (options.regions != "all") throw std::runtime_error("plan: with --cloud the whole cloud is one region");
     auto loaded = readCloud(options.cloudPath);

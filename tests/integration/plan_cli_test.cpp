@@ -46,10 +46,10 @@ nlohmann::json readJson(const std::string& path) {
 
 const std::string kOut = std::string(LASER_TEST_OUT) + "/plan_cli";
 
-/// A scan folder of the seated built-in head (made once).
+/// A scan folder of the seated built-in head, one per test (ctest runs the tests in parallel processes).
 const std::string& scanDir() {
   static const std::string dir = [] {
-    const std::string d = kOut + "/scan";
+    const std::string d = kOut + "/scan_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
     std::filesystem::remove_all(d);
     std::filesystem::create_directories(d);
     const test::SeatedHead head = test::makeSeatedHead();
@@ -159,7 +159,7 @@ TEST(PlanCli, AFlatPatchIsOneCustomRegion) {
 
 TEST(PlanCli, BadInputGetsAReasonAndWritesNoPlan) {
   std::filesystem::create_directories(kOut + "/empty_scan");
-  const std::string out = kOut + "/never.json";
+  const std::string out = kOut + "/never.json";  // only this test writes (or must not write) it
   std::filesystem::remove(out);
   auto refused = [&](const std::string& args, const std::string& reason) {
     const RunResult r = run(args);
@@ -174,7 +174,7 @@ TEST(PlanCli, BadInputGetsAReasonAndWritesNoPlan) {
   refused("plan --scan " + scanDir() + " --pattern spiral --out " + out, "s-path or hex");
   refused("plan --scan " + scanDir() + " --cloud x.ply --out " + out, "exactly one of");
   {  // a scan.json without its frontal view
-    const std::string d = kOut + "/no_frontal";
+    const std::string d = kOut + "/no_frontal_scan";
     std::filesystem::create_directories(d);
     std::filesystem::copy_file(scanDir() + "/cloud.ply", d + "/cloud.ply",
                                std::filesystem::copy_options::overwrite_existing);
