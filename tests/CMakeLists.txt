@@ -142,3 +142,11 @@ laser_add_test(plan_cli_test
   SOURCES integration/plan_cli_test.cpp
   LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(plan_cli_test skinlaser skinlaser_assets)
+if(LASER_BUILD_BENCHMARKS)
+  add_executable(plan_bench bench/plan_bench.cpp)
+  target_link_libraries(plan_bench PRIVATE skinlaser::pipeline benchmark::benchmark nlohmann_json::nlohmann_json
+    skinlaser::options)
+  target_include_directories(plan_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(plan_bench PRIVATE LASER_ASSET_DIR="${SKINLASER_ASSET_DIR}")
+  add_dependencies(plan_bench skinlaser_assets)
+endif()

@@ -316,21 +316,36 @@ Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector
     }
     return c;
   };
-  const int phases = params.phaseSteps;
-  for (int i = 0; i < phases; ++i) {
-    for (int j = 0; j < phases; ++j) {
-      Candidate c = grow(step * i / phases, pitch * j / phases);
-      if (c.accepted > out.lattice.accepted || out.lattice.sites == 0) out.lattice = std::move(c);
+  // Each phase grows its own lattice (in parallel); the first with the most shots wins, so the result does
+  // not depend on the number of threads.
+  auto bestOf = [&](const std::vector<Eigen::Vector2d>& trials) {
+    std::vector<Candidate> results(trials.size());
+#pragma omp parallel for schedule(dynamic)
+    for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(trials.size()); ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      results[u] = grow(trials[u].x(), trials[u].y());
     }
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < results.size(); ++k) {
+      if (results[k].accepted > results[best].accepted) best = k;
+    }
+    return std::move(results[best]);
+  };
+  const int phases = params.phaseSteps;
+  std::vector<Eigen::Vector2d> coarse;
+  for (int i = 0; i < phases; ++i) {
+    for (int j = 0; j < phases; ++j) coarse.emplace_back(step * i / phases, pitch * j / phases);
   }
-  const double s0 = out.lattice.phaseS, t0 = out.lattice.phaseT;
+  out.lattice = bestOf(coarse);
+  std::vector<Eigen::Vector2d> fine{{out.lattice.phaseS, out.lattice.phaseT}};
   for (int i = -2; i <= 2; ++i) {
     for (int j = -2; j <= 2; ++j) {
       if (i == 0 && j == 0) continue;
-      Candidate c = grow(s0 + step * i / (4.0 * phases), t0 + pitch * j / (4.0 * phases));
-      if (c.accepted > out.lattice.accepted) out.lattice = std::move(c);
+      fine.emplace_back(out.lattice.phaseS + step * i / (4.0 * phases),
+                        out.lattice.phaseT + pitch * j / (4.0 * phases));
     }
   }
+  out.lattice = bestOf(fine);
   return out;
 }
 

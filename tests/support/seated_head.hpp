@@ -1,10 +1,9 @@
 #pragma once
 // The built-in head as the simulated cell seats it (T_B_F), sampled uniformly from its mesh, with the
 // frontal view 0.4 m in front of the face and its ground-truth landmarks projected into that view.
-#include <gtest/gtest.h>
-
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,17 +22,16 @@ struct SeatedHead {
   Eigen::Vector3d camera = Eigen::Vector3d::Zero();
 };
 
-inline SeatedHead makeSeatedHead() {
+/// Throws (a test failure) when the asset cannot be read.
+inline SeatedHead makeSeatedHead(double density = kSeatedHeadDensity) {
   SeatedHead out;
   const CellConfig config = defaultCellConfig();
   auto mesh = loadMesh(std::string(LASER_ASSET_DIR) + "/builtin_head.glb");
-  EXPECT_TRUE(mesh);
-  if (!mesh) return out;
+  if (!mesh) throw std::runtime_error(mesh.error().message);
   MeshSamplingParams sp;
-  sp.density = kSeatedHeadDensity;
+  sp.density = density;
   auto cloud = sampleMesh(*mesh, sp);
-  EXPECT_TRUE(cloud);
-  if (!cloud) return out;
+  if (!cloud) throw std::runtime_error(cloud.error().message);
   const Pose& T_B_H = config.sim.T_B_F;
   for (SurfacePoint p : cloud->points) {
     p.x = (T_B_H * p.x.cast<double>()).cast<float>();

@@ -1,0 +1,89 @@
+// Segmentation and shot planning on the built-in head seated in the cell (ground-truth landmarks of the
+// frontal view 0.4 m away):
+//  - SegmentFace/100k: about 100 000 points labelled with the seven regions (target: <= 10 ms);
+//  - PlanSevenRegions/hex, /s-path: all seven regions planned together from the 200 000-point cloud,
+//    tool poses and UR5 reachability included (target: <= 50 ms);
+//  - LayoutOneRegion/forehead: the shot layout of the largest region alone.
+//   plan_bench --benchmark_repetitions=5
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <stdexcept>
+
+#include "pipeline/shot_plan.hpp"
+#include "seated_head.hpp"
+
+using namespace skinlaser;
+
+namespace {
+
+struct Labelled {
+  test::SeatedHead head;
+  std::vector<FaceRegion> labels;
+};
+
+const Labelled& labelled(double density) {
+  static std::map<double, Labelled> cache;
+  auto it = cache.find(density);
+  if (it == cache.end()) {
+    Labelled l;
+    l.head = test::makeSeatedHead(density);
+    auto s = segmentFace(l.head.points, l.head.landmarks, l.head.view);
+    if (!s) throw std::runtime_error(s.error().message);
+    l.labels = s->labels;
+    it = cache.emplace(density, std::move(l)).first;
+  }
+  return it->second;
+}
+
+void SegmentFace(benchmark::State& state) {
+  const Labelled& l = labelled(6.0e5);
+  for (auto _ : state) {
+    auto s = segmentFace(l.head.points, l.head.landmarks, l.head.view);
+    benchmark::DoNotOptimize(s);
+  }
+  state.counters["points"] = static_cast<double>(l.head.points.size());
+}
+BENCHMARK(SegmentFace)->Name("SegmentFace/100k")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void PlanSevenRegions(benchmark::State& state, ShotPattern pattern) {
+  const Labelled& l = labelled(test::kSeatedHeadDensity);
+  ShotPlanParams params;
+  params.layout.pattern = pattern;
+  params.tool.T_E_L = defaultCellConfig().endEffector.T_E_L;
+  std::size_t shots = 0;
+  double phi = 0;
+  for (auto _ : state) {
+    auto plan = planShots(l.head.points, l.labels, kFaceRegions, params);
+    if (!plan) {
+      state.SkipWithError(plan.error().message.c_str());
+      return;
+    }
+    shots = 0;
+    for (const RegionPlan& r : plan->regions) shots += r.shots.size();
+    phi = plan->coverage.coveredFraction;
+  }
+  state.counters["points"] = static_cast<double>(l.head.points.size());
+  state.counters["shots"] = static_cast<double>(shots);
+  state.counters["phi"] = phi;
+}
+BENCHMARK_CAPTURE(PlanSevenRegions, hex, ShotPattern::Hex)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(PlanSevenRegions, s_path, ShotPattern::SPath)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void LayoutForehead(benchmark::State& state) {
+  const Labelled& l = labelled(test::kSeatedHeadDensity);
+  std::vector<SurfacePoint> in, out;
+  for (std::size_t i = 0; i < l.labels.size(); ++i) {
+    (l.labels[i] == FaceRegion::Forehead ? in : out).push_back(l.head.points[i]);
+  }
+  for (auto _ : state) {
+    auto layout = layoutShots(in, out, {});
+    benchmark::DoNotOptimize(layout);
+  }
+  state.counters["points"] = static_cast<double>(in.size());
+}
+BENCHMARK(LayoutForehead)->Name("LayoutOneRegion/forehead")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
