@@ -27,6 +27,7 @@ add_library(skinlaser_pipeline
   src/shot_plan.cpp
   src/plan_json.cpp
   src/scan_frontal.cpp
+  src/screen_selection.cpp
 )
 add_library(skinlaser::pipeline ALIAS skinlaser_pipeline)
 target_include_directories(skinlaser_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

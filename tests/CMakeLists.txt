@@ -150,3 +150,6 @@ if(LASER_BUILD_BENCHMARKS)
   target_compile_definitions(plan_bench PRIVATE LASER_ASSET_DIR="${SKINLASER_ASSET_DIR}")
   add_dependencies(plan_bench skinlaser_assets)
 endif()
+laser_add_test(screen_selection_test
+  SOURCES unit/screen_selection_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)
