@@ -28,6 +28,7 @@ add_library(skinlaser_pipeline
   src/plan_json.cpp
   src/scan_frontal.cpp
   src/screen_selection.cpp
+  src/paper_spath.cpp
 )
 add_library(skinlaser::pipeline ALIAS skinlaser_pipeline)
 target_include_directories(skinlaser_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

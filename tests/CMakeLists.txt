@@ -153,3 +153,6 @@ endif()
 laser_add_test(screen_selection_test
   SOURCES unit/screen_selection_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
+laser_add_test(paper_spath_test
+  SOURCES unit/paper_spath_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)
