@@ -12,7 +12,9 @@
 #include "pipeline/cell_config.hpp"
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/laser_params.hpp"
+#include "pipeline/paper_spath.hpp"
 #include "pipeline/plan_json.hpp"
+#include "pipeline/scan_frontal.hpp"
 #include "pipeline/shot_plan.hpp"
 
 namespace skinlaser::app {
@@ -111,6 +113,22 @@ void runPlan(const PlanOptions& options) {
   info.repetitionRate = laser.repetitionRate;
   info.disksCrossSeams = options.acrossSeams;
   info.source = options.scanDir.empty() ? options.cloudPath : options.scanDir;
+  // The paper's S-path through each region, seen from the scan's frontal camera, as its waypoints.
+  if (params.layout.pattern == ShotPattern::SPath && !options.scanDir.empty()) {
+    auto frontal = readScanFrontal(options.scanDir);
+    if (!frontal) throw std::runtime_error(frontal.error().message);
+    PaperSPathParams pp;
+    pp.spotDiameter = laser.spotDiameter;
+    pp.T_B_C = frontal->T_B_C;
+    for (const RegionPlan& r : plan->regions) {
+      std::vector<SurfacePoint> inside;
+      for (std::size_t i = 0; i < labels.size(); ++i) {
+        if (labels[i] == r.region) inside.push_back(cloud.points[i]);
+      }
+      auto path = planPaperSPath(inside, pp);
+      info.paperPaths.push_back(path ? std::move(*path) : PaperSPath{});
+    }
+  }
   if (auto w = writePlanJson(options.outPath, *plan, info); !w) throw std::runtime_error(w.error().message);
 
   std::size_t planned = 0;

@@ -26,7 +26,8 @@ json coverageJson(const CoverageResult& c) {
 
 std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
   json regions = json::array();
-  for (const RegionPlan& r : plan.regions) {
+  for (std::size_t ri = 0; ri < plan.regions.size(); ++ri) {
+    const RegionPlan& r = plan.regions[ri];
     json shots = json::array(), waypoints = json::array();
     for (const PlannedShot& s : r.shots) {
       json shot = {{"position", vec(s.position)},
@@ -46,6 +47,14 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
       shots.push_back(shot);
       waypoints.push_back(vec(s.position));
     }
+    std::string waypointSource = "shots";
+    if (ri < info.paperPaths.size() && !info.paperPaths[ri].strips.empty()) {
+      waypoints = json::array();
+      for (const auto& strip : info.paperPaths[ri].strips) {
+        for (const PathPoint& p : strip) waypoints.push_back(vec(p.position));
+      }
+      waypointSource = "paper_s_path";
+    }
     json region = {{"name", r.name},
                    {"pattern", toString(info.pattern)},
                    {"error", r.error ? json(r.error->message) : json(nullptr)},
@@ -58,6 +67,7 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
                    {"treatment_time", r.treatmentTime},
                    {"coverage", coverageJson(r.coverage)},
                    {"waypoints", waypoints},
+                   {"waypoints_from", waypointSource},
                    {"shots", shots}};
     regions.push_back(region);
   }

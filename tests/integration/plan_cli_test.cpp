@@ -127,6 +127,21 @@ TEST(PlanCli, SegmentsAScanAndPlansTwoRegions) {
   }
 }
 
+TEST(PlanCli, SPathPlansCarryThePapersPathAsWaypoints) {
+  ASSERT_EQ(run("segment --scan " + scanDir()).status, 0);
+  const std::string planPath = kOut + "/plan_spath.json";
+  const RunResult plan = run("plan --scan " + scanDir() + " --regions forehead --pattern s-path --out " + planPath);
+  ASSERT_EQ(plan.status, 0) << plan.output;
+  const nlohmann::json j = readJson(planPath);
+  ASSERT_EQ(j["regions"].size(), 1u);
+  const auto& r = j["regions"][0];
+  EXPECT_EQ(r["waypoints_from"], "paper_s_path");
+  // The forehead is wider than tall: horizontal strips, about as many path points as shots.
+  const double ratio = static_cast<double>(r["waypoints"].size()) / static_cast<double>(r["shots"].size());
+  EXPECT_GT(ratio, 0.8);
+  EXPECT_LT(ratio, 1.4);
+}
+
 TEST(PlanCli, AFlatPatchIsOneCustomRegion) {
   std::filesystem::create_directories(kOut);
   // The paper's 47 x 47 mm patch, held where the cell seats the face, facing the robot.

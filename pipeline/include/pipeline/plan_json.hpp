@@ -3,8 +3,10 @@
 // in the base frame B, unit normals out of the skin, UR pose vectors [x y z rx ry rz] (axis-angle) of the
 // flange, joints in radians, with the coverage evaluator's figures per region and over all of them.
 #include <string>
+#include <vector>
 
 #include "pipeline/error.hpp"
+#include "pipeline/paper_spath.hpp"
 #include "pipeline/shot_plan.hpp"
 
 namespace skinlaser {
@@ -15,6 +17,9 @@ struct PlanJsonInfo {
   double repetitionRate = 10.0;  ///< Hz
   bool disksCrossSeams = false;
   std::string source;  ///< what was planned on (a scan folder or a cloud file)
+  /// Per region (in plan order), the paper's S-path through it (planPaperSPath) as its waypoints; a
+  /// region without one (or all, when empty) has its shots in visiting order as waypoints.
+  std::vector<PaperSPath> paperPaths;
 };
 
 std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info);
