@@ -36,6 +36,9 @@ if(LASER_BUILD_GL_TESTS)
     SOURCES gl/builtin_head_gltest.cpp
     LIBS skinlaser::render skinlaser::pipeline nlohmann_json::nlohmann_json LABELS gl)
   add_dependencies(builtin_head_gltest skinlaser_assets)
+  laser_add_test(lee_perry_smith_plan_gltest
+    SOURCES gl/lee_perry_smith_plan_gltest.cpp
+    LIBS skinlaser::render skinlaser::pipeline LABELS gl)
   laser_add_test(sim_camera_gltest
     SOURCES gl/sim_camera_gltest.cpp
     LIBS skinlaser::simcell skinlaser::render skinlaser::pipeline LABELS gl)

@@ -1,0 +1,134 @@
+// The Lee Perry-Smith head scan (real third-party data), seated where the cell seats the patient: dlib
+// finds the 68 landmarks on a frontal render, the sampled cloud is segmented into the seven regions and
+// all seven are planned together, hex against the paper's s-path. Skipped when the shared data is absent.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "pipeline/cell_config.hpp"
+#include "pipeline/cloud_io.hpp"
+#include "pipeline/face_landmarks.hpp"
+#include "pipeline/mesh.hpp"
+#include "pipeline/shot_plan.hpp"
+#include "render/camera.hpp"
+#include "render/drawables.hpp"
+#include "render/offscreen_target.hpp"
+#include "render/render_context.hpp"
+
+using namespace skinlaser;
+
+namespace {
+
+const std::string kDir = std::string(LASER_TEST_DATA) + "/head/leeperrysmith";
+
+}  // namespace
+
+TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
+  if (!std::filesystem::exists(kDir + "/LeePerrySmith.glb")) GTEST_SKIP() << "no " << kDir;
+  auto mesh = loadMesh(kDir + "/LeePerrySmith.glb", {.texturePath = kDir + "/Map-COL.jpg", .flipV = true});
+  ASSERT_TRUE(mesh) << mesh.error().message;
+  transformMesh(*mesh, 0.042, Eigen::Matrix3d::Identity(), -0.042 * Eigen::Vector3d(-0.09, 1.10, 2.59));
+
+  // Frontal render, 640x480, 0.45 m in front of the face (camera x right, y down, z towards the face).
+  auto ctx = render::createHeadlessContext();
+  ASSERT_TRUE(ctx) << ctx.error().message;
+  const CameraIntrinsics K;
+  const Pose T_H_C = makePose(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), {0.0, 0.0, 0.45});
+  auto target = render::OffscreenTarget::create(K.width, K.height, 4);
+  ASSERT_TRUE(target);
+  auto drawable = render::MeshDrawable::create(*mesh);
+  ASSERT_TRUE(drawable);
+  target->clear({0.35f, 0.37f, 0.40f, 1.0f});
+  const render::ViewParams view{render::viewFromPose(T_H_C), render::projectionFromIntrinsics(K, 0.05f, 3.0f), K.width,
+                                K.height};
+  ASSERT_TRUE(drawable->draw(view));
+  auto rgba = target->readColor();
+  ASSERT_TRUE(rgba);
+  Image8 image(rgba->width, rgba->height, 3);
+  for (std::size_t i = 0, n = std::size_t(rgba->width) * rgba->height; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) image.data[i * 3 + c] = rgba->data[i * 4 + c];
+  }
+  auto landmarker = FaceLandmarker::create();
+  ASSERT_TRUE(landmarker) << landmarker.error().message;
+  auto face = landmarker->detectPrimary(image);
+  ASSERT_TRUE(face) << face.error().message;
+
+  // The cloud, seated at T_B_F, and the frontal view in B.
+  const CellConfig config = defaultCellConfig();
+  const Pose& T_B_H = config.sim.T_B_F;
+  MeshSamplingParams sp;
+  sp.density = 1.2e6;
+  auto cloud = sampleMesh(*mesh, sp);
+  ASSERT_TRUE(cloud);
+  std::vector<SurfacePoint> points;
+  for (SurfacePoint p : cloud->points) {
+    p.x = (T_B_H * p.x.cast<double>()).cast<float>();
+    p.n = (T_B_H.linear() * p.n.cast<double>()).cast<float>();
+    points.push_back(p);
+  }
+  FrontalView frontal;
+  frontal.intrinsics = K;
+  frontal.T_W_C = T_B_H * T_H_C;
+  auto segmented = segmentFace(points, face->face.landmarks, frontal);
+  ASSERT_TRUE(segmented) << segmented.error().message;
+
+  // Every region non-empty and where it belongs: forehead above the nose above the upper lip, the
+  // patient's left cheek on the head's +x side (the image's right), jaws below the cheeks.
+  std::array<Eigen::Vector3d, 9> centre{};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto r = static_cast<std::size_t>(segmented->labels[i]);
+    if (r != 0) centre[r] += (T_B_H.inverse() * points[i].x.cast<double>()) / double(segmented->counts[r]);
+  }
+  for (FaceRegion r : kFaceRegions) {
+    EXPECT_GT(segmented->counts[static_cast<std::size_t>(r)], 500u) << toString(r);
+    EXPECT_FALSE(segmented->regionErrors[static_cast<std::size_t>(r)]) << toString(r);
+  }
+  auto c = [&](FaceRegion r) { return centre[static_cast<std::size_t>(r)]; };
+  EXPECT_GT(c(FaceRegion::Forehead).y(), c(FaceRegion::Nose).y() + 0.03);
+  EXPECT_GT(c(FaceRegion::Nose).y(), c(FaceRegion::UpperLip).y());
+  EXPECT_GT(c(FaceRegion::LeftCheek).x(), 0.02);
+  EXPECT_LT(c(FaceRegion::RightCheek).x(), -0.02);
+  EXPECT_LT(c(FaceRegion::LeftJaw).y(), c(FaceRegion::LeftCheek).y());
+  EXPECT_LT(c(FaceRegion::RightJaw).y(), c(FaceRegion::RightCheek).y());
+
+  ShotPlanParams params;
+  params.tool.T_E_L = config.endEffector.T_E_L;
+  params.pointArea = 1.0 / sp.density;
+  auto hex = planShots(points, segmented->labels, kFaceRegions, params);
+  params.layout.pattern = ShotPattern::SPath;
+  auto square = planShots(points, segmented->labels, kFaceRegions, params);
+  ASSERT_TRUE(hex && square);
+  for (std::size_t i = 0; i < 7; ++i) {
+    const RegionPlan& h = hex->regions[i];
+    const RegionPlan& s = square->regions[i];
+    ASSERT_FALSE(h.error) << h.name << ": " << h.error->message;
+    // The sides of this scan's face turn further sideways than the built-in head's: a shot there may need the
+    // beam tilted by more than 6 degrees off the normal; it stays in the plan, reported.
+    EXPECT_LE(h.unreachable, 1u) << h.name;
+    EXPECT_LT(h.coverage.overlapFraction, 1e-4) << h.name;
+    std::cout << "Lee Perry-Smith " << h.name << ": hex " << h.shots.size() << " shots Phi "
+              << h.coverage.coveredFraction << " | s-path " << s.shots.size() << " Phi " << s.coverage.coveredFraction
+              << " | " << h.tilted << " tilted, " << h.unreachable << " unreachable | area " << h.coverage.area * 1e4
+              << " cm2\n";
+  }
+  std::cout << "Lee Perry-Smith all seven: hex Phi " << hex->coverage.coveredFraction << ", s-path Phi "
+            << square->coverage.coveredFraction << "\n";
+  EXPECT_LT(hex->coverage.overlapFraction, 1e-4);
+  EXPECT_GT(hex->coverage.coveredFraction, 1.05 * square->coverage.coveredFraction);
+  EXPECT_GT(hex->coverage.coveredFraction, 0.6);
+
+  // For a look: the cloud in the head's frame, grey outside the regions, a colour per region.
+  const std::array<Rgb, 8> colours = {Rgb{120, 120, 120}, Rgb{230, 80, 80},  Rgb{240, 160, 60},  Rgb{80, 160, 230},
+                                      Rgb{90, 200, 200},  Rgb{120, 200, 90}, Rgb{200, 110, 220}, Rgb{240, 220, 80}};
+  Cloud dump;
+  dump.hasColors = dump.hasNormals = true;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    SurfacePoint p = cloud->points[i];
+    p.c = colours[static_cast<std::size_t>(segmented->labels[i])];
+    dump.points.push_back(p);
+  }
+  EXPECT_TRUE(writeCloud(std::string(LASER_TEST_OUT) + "/lee_perry_smith_regions.ply", dump));
+}
