@@ -5,6 +5,7 @@
 #include <deque>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 namespace skinlaser::detail {
 
@@ -199,25 +200,11 @@ std::vector<std::uint8_t> RegionRaster::closedMask(const std::vector<float>& nea
   return out;
 }
 
-bool RegionRaster::onSelection(double s, double t) const {
-  if (!inGrid(s, t)) return false;
+std::optional<std::size_t> RegionRaster::cellAt(double s, double t) const {
+  if (!inGrid(s, t)) return std::nullopt;
   const int c = std::min(m_cols - 1, static_cast<int>((s - m_s0) / m_cell));
   const int r = std::min(m_rows - 1, static_cast<int>((t - m_t0) / m_cell));
-  return m_selection[index(c, r)] != 0;
-}
-
-double RegionRaster::selectionEdgeDistance(double s, double t) const {
-  if (!inGrid(s, t)) return 0.0;
-  const int c = std::min(m_cols - 1, static_cast<int>((s - m_s0) / m_cell));
-  const int r = std::min(m_rows - 1, static_cast<int>((t - m_t0) / m_cell));
-  return m_selectionEdge[index(c, r)];
-}
-
-double RegionRaster::edgeDistance(double s, double t) const {
-  if (!inGrid(s, t)) return 0.0;
-  const int c = std::min(m_cols - 1, static_cast<int>((s - m_s0) / m_cell));
-  const int r = std::min(m_rows - 1, static_cast<int>((t - m_t0) / m_cell));
-  return m_edge[index(c, r)];
+  return index(c, r);
 }
 
 bool RegionRaster::inGrid(double s, double t) const {
@@ -225,10 +212,23 @@ bool RegionRaster::inGrid(double s, double t) const {
 }
 
 bool RegionRaster::onRegion(double s, double t) const {
-  if (!inGrid(s, t)) return false;
-  const int c = std::min(m_cols - 1, static_cast<int>((s - m_s0) / m_cell));
-  const int r = std::min(m_rows - 1, static_cast<int>((t - m_t0) / m_cell));
-  return m_mask[index(c, r)] != 0;
+  const auto k = cellAt(s, t);
+  return k && m_mask[*k] != 0;
+}
+
+bool RegionRaster::onSelection(double s, double t) const {
+  const auto k = cellAt(s, t);
+  return k && m_selection[*k] != 0;
+}
+
+double RegionRaster::edgeDistance(double s, double t) const {
+  const auto k = cellAt(s, t);
+  return k ? m_edge[*k] : 0.0;
+}
+
+double RegionRaster::selectionEdgeDistance(double s, double t) const {
+  const auto k = cellAt(s, t);
+  return k ? m_selectionEdge[*k] : 0.0;
 }
 
 double RegionRaster::height(double s, double t) const {

@@ -10,6 +10,7 @@
 //    filling small enclosed holes that no other point lies in).
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -70,6 +71,7 @@ class RegionRaster {
   }
   /// Cells whose nearest inside point is within reach and nearer than any outside point, with sampling
   /// holes closed and small enclosed holes filled.
+  std::optional<std::size_t> cellAt(double s, double t) const;  ///< the cell holding (s, t), if in the grid
   std::vector<float> distanceToOff(const std::vector<std::uint8_t>& mask) const;
   std::vector<std::uint8_t> closedMask(const std::vector<float>& nearestIn, const std::vector<float>& nearestOut,
                                        float reach2, const RegionRasterParams& params) const;

@@ -8,24 +8,14 @@
 #include <string>
 
 #include "pipeline/image.hpp"
+#include "run_cli.hpp"
 
 namespace {
 
-struct RunResult {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
+using skinlaser::test::RunResult;
 
 RunResult run(const std::string& args) {
-  RunResult r;
-  const std::string cmd = std::string(LASER_BINARY) + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.output.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  return skinlaser::test::runSkinlaser(args);
 }
 
 const std::string kOut = std::string(LASER_TEST_OUT) + "/cli";

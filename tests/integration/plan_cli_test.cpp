@@ -15,6 +15,7 @@
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/scan_frontal.hpp"
 #include "pipeline/ur_pose.hpp"
+#include "run_cli.hpp"
 #include "seated_head.hpp"
 #include "surface_patch.hpp"
 
@@ -22,21 +23,10 @@ using namespace skinlaser;
 
 namespace {
 
-struct RunResult {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
+using skinlaser::test::RunResult;
 
 RunResult run(const std::string& args) {
-  RunResult r;
-  const std::string cmd = std::string(LASER_BINARY) + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) r.output.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
+  return skinlaser::test::runSkinlaser(args);
 }
 
 nlohmann::json readJson(const std::string& path) {
