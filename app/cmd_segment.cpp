@@ -2,7 +2,6 @@
 // view; writes DIR/segments.ply (the cloud with a per-point label) and DIR/regions.json.
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -55,12 +54,7 @@ void runSegment(const SegmentOptions& options) {
                                {"segments", "segments.ply"},    {"points", out.points.size()},
                                {"hidden", segmented->hidden},   {"regions", regions}};
   const std::string regionsPath = (dir / "regions.json").string();
-  {
-    std::ofstream f(regionsPath + ".tmp");
-    f << root.dump(1) << "\n";
-    if (!f) throw std::runtime_error("segment: cannot write " + regionsPath);
-  }
-  std::filesystem::rename(regionsPath + ".tmp", regionsPath);
+  if (auto w = writeFileAtomic(regionsPath, root.dump(1) + "\n"); !w) throw std::runtime_error(w.error().message);
   std::printf("wrote %s and %s (%zu of %zu points labelled, %zu hidden in the frontal view)\n", segmentsPath.c_str(),
               regionsPath.c_str(), labelled, out.points.size(), segmented->hidden);
   if (labelled == 0) throw std::runtime_error("segment: no point of the cloud falls in any face region");

@@ -76,6 +76,19 @@ Expected<void> writeFileBytes(const std::string& path, std::string_view bytes) {
   return {};
 }
 
+}  // namespace detail
+
+Expected<void> writeFileAtomic(const std::string& path, std::string_view bytes) {
+  const std::string tmp = path + ".tmp";
+  if (auto w = detail::writeFileBytes(tmp, bytes); !w) return w;
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return makeError(ErrorCode::Io, "'" + path + "': cannot replace it with the new file: " + ec.message());
+  return {};
+}
+
+namespace detail {
+
 std::string quoteExcerpt(std::string_view text) {
   constexpr std::size_t kMax = 40;
   std::string out = "'";

@@ -1,8 +1,9 @@
 #include "pipeline/plan_json.hpp"
 
-#include <filesystem>
-#include <fstream>
+#include <cmath>
 #include <nlohmann/json.hpp>
+
+#include "pipeline/cloud_io.hpp"
 
 namespace skinlaser {
 
@@ -86,17 +87,7 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
 }
 
 Expected<void> writePlanJson(const std::string& path, const ShotPlan& plan, const PlanJsonInfo& info) {
-  const std::string text = planToJson(plan, info);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) return makeError(ErrorCode::Io, "plan '" + path + "': cannot write");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return makeError(ErrorCode::Io, "plan '" + path + "': " + ec.message());
-  return {};
+  return writeFileAtomic(path, planToJson(plan, info));
 }
 
 }  // namespace skinlaser

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "pipeline/cloud_io.hpp"
@@ -110,16 +109,7 @@ Expected<void> writeScanFrontal(const std::string& dir, const ScanFrontal& front
        {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}}},
       {"T_B_C", T},
       {"landmarks", l}};
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << root.dump(1) << "\n";
-    if (!out) return makeError(ErrorCode::Io, "scan '" + file.string() + "': cannot write");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) return makeError(ErrorCode::Io, "scan '" + file.string() + "': " + ec.message());
-  return {};
+  return writeFileAtomic(file.string(), root.dump(1) + "\n");
 }
 
 }  // namespace skinlaser

@@ -40,6 +40,10 @@ Expected<Cloud> readPcd(const std::string& path);
 /// int32 bit pattern), as PCL writes them; organized clouds keep WIDTH x HEIGHT.
 Expected<void> writePcd(const std::string& path, const Cloud& cloud, CloudFileFormat format = CloudFileFormat::Binary);
 
+/// Writes bytes to `path` through `path`.tmp and a rename, so a reader sees the old file or the whole new
+/// one, never half of it.
+Expected<void> writeFileAtomic(const std::string& path, std::string_view bytes);
+
 namespace detail {
 // Shared by ply_io.cpp and pcd_io.cpp; not part of the public API.
 
