@@ -64,6 +64,19 @@ class RegionRaster {
   double tBegin() const { return m_t0; }
   double tEnd() const { return m_t0 + m_rows * m_cell; }
   std::size_t regionCells() const;
+  int cols() const { return m_cols; }
+  int rows() const { return m_rows; }
+  std::size_t cellCount() const { return m_mask.size(); }
+  std::optional<std::size_t> cellAt(double s, double t) const;  ///< the cell holding (s, t), if in the grid
+  double cellS(std::size_t k) const {
+    return m_s0 + (static_cast<double>(k % static_cast<std::size_t>(m_cols)) + 0.5) * m_cell;
+  }
+  double cellT(std::size_t k) const {
+    return m_t0 + (static_cast<double>(k / static_cast<std::size_t>(m_cols)) + 0.5) * m_cell;
+  }
+  bool cellOnRegion(std::size_t k) const { return m_mask[k] != 0; }
+  double cellEdgeDistance(std::size_t k) const { return m_edge[k]; }
+  double cellSelectionEdgeDistance(std::size_t k) const { return m_selectionEdge[k]; }
 
  private:
   std::size_t index(int col, int row) const {
@@ -71,7 +84,6 @@ class RegionRaster {
   }
   /// Cells whose nearest inside point is within reach and nearer than any outside point, with sampling
   /// holes closed and small enclosed holes filled.
-  std::optional<std::size_t> cellAt(double s, double t) const;  ///< the cell holding (s, t), if in the grid
   std::vector<float> distanceToOff(const std::vector<std::uint8_t>& mask) const;
   std::vector<std::uint8_t> closedMask(const std::vector<float>& nearestIn, const std::vector<float>& nearestOut,
                                        float reach2, const RegionRasterParams& params) const;

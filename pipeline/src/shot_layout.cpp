@@ -95,33 +95,63 @@ double samplingHoleRadius(const PointIndex& index, const std::vector<Eigen::Vect
   return probe[static_cast<std::size_t>(at)];
 }
 
-/// The disk of radius r at x (tangent plane of normal m) may be shot: its centre on the region, rimSamples
-/// points of its rim and half as many at 0.6 r on the region or a shared neighbour.
+/// Unit directions of the samples the disk test checks: rimSamples on the rim, half as many (turned by half
+/// a sample) at 0.6 of the radius.
+struct DiskPattern {
+  explicit DiskPattern(int rimSamples) {
+    for (int ring = 0; ring < 2; ++ring) {
+      const int samples = ring == 0 ? rimSamples : std::max(4, rimSamples / 2);
+      for (int k = 0; k < samples; ++k) {
+        const double phi = 2 * std::numbers::pi * (k + 0.5 * ring) / samples;
+        (ring == 0 ? rim : inner).emplace_back(std::cos(phi), std::sin(phi));
+      }
+    }
+  }
+  std::vector<Eigen::Vector2d> rim, inner;
+};
+
+/// The disk of radius r at x (tangent plane of normal m) may be shot: its centre on the region, the
+/// pattern's points of its rim and at 0.6 r on the region or a shared neighbour.
 bool diskOnRegion(const RegionFrame& frame, const RegionRaster& raster, const Eigen::Vector3d& x,
-                  const Eigen::Vector3d& m, double r, int rimSamples) {
+                  const Eigen::Vector3d& m, double r, const DiskPattern& disk) {
   Eigen::Vector3d u = frame.a - frame.a.dot(m) * m;
   if (u.norm() < 1e-6) u = m.unitOrthogonal();
   u.normalize();
   const Eigen::Vector3d v = m.cross(u);
-  auto on = [&](const Eigen::Vector3d& q) {
-    const Eigen::Vector3d l = frame.toLocal(q);
-    return raster.onSelection(l.x(), l.y());
-  };
   const Eigen::Vector3d centre = frame.toLocal(x);
   if (!raster.onRegion(centre.x(), centre.y())) return false;
   // Nothing off the selection within the projected disk's minor semi-axis (small islands of excluded skin
   // that the rim samples could miss), less a cell for the raster's quantisation.
-  const double minor = r * std::abs(m.dot(frame.n));
-  if (raster.selectionEdgeDistance(centre.x(), centre.y()) < minor - raster.cell()) return false;
-  for (int ring = 0; ring < 2; ++ring) {
-    const int samples = ring == 0 ? rimSamples : std::max(4, rimSamples / 2);
-    const double radius = ring == 0 ? r : 0.6 * r;
-    for (int k = 0; k < samples; ++k) {
-      const double phi = 2 * std::numbers::pi * (k + 0.5 * ring) / samples;
-      if (!on(x + radius * (std::cos(phi) * u + std::sin(phi) * v))) return false;
+  const double selectionEdge = raster.selectionEdgeDistance(centre.x(), centre.y());
+  if (selectionEdge < r * std::abs(m.dot(frame.n)) - raster.cell()) return false;
+  // The projected disk lies within r of its centre: nothing to sample when the selection reaches farther.
+  if (selectionEdge >= r + raster.cell()) return true;
+  // The samples in the frame: centre + radius (cos u + sin v), projected.
+  const Eigen::Vector2d cu(u.dot(frame.a), u.dot(frame.b)), cv(v.dot(frame.a), v.dot(frame.b));
+  const Eigen::Vector2d c(centre.x(), centre.y());
+  for (const auto& [dirs, radius] : {std::pair{&disk.rim, r}, std::pair{&disk.inner, 0.6 * r}}) {
+    for (const Eigen::Vector2d& d : *dirs) {
+      const Eigen::Vector2d q = c + radius * (d.x() * cu + d.y() * cv);
+      if (!raster.onSelection(q.x(), q.y())) return false;
     }
   }
   return true;
+}
+
+/// The unit normal of the skin a disk at x covers: the mean of the normals of the region points within
+/// `radius` (the averaging kernel k_avg as wide as the spot). None when fewer than six points lie there (no
+/// sampled skin under the site: the raster bridged a gap), when their normals disagree so much that their
+/// mean is shorter than half a unit (a crease or flipped normals), or when it faces away from the region's
+/// side (the surface folds under itself there).
+std::optional<Eigen::Vector3d> shotNormal(const PointIndex& index, const std::vector<Eigen::Vector3d>& nrm,
+                                          const Eigen::Vector3d& x, double radius, const Eigen::Vector3d& side) {
+  const auto near = index.withinRadius(x, radius);
+  if (near.size() < 6) return std::nullopt;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Neighbor& nb : near) mean += nrm[nb.index];
+  mean /= static_cast<double>(near.size());
+  if (mean.norm() < 0.5 || mean.dot(side) <= 0) return std::nullopt;
+  return mean.normalized();
 }
 
 /// Shot positions hashed on a 3D grid of one step, to find quickly whether a site keeps clear of them.
@@ -154,6 +184,45 @@ class SpacingGrid {
   std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> m_cells;
 };
 
+/// Per raster cell: a shot at the surface point over the cell's centre would be accepted (its disk lies on
+/// the region, or with disksInside off its centre does, and it keeps one step from every placed shot).
+std::vector<std::uint8_t> acceptanceMap(const RegionFrame& frame, const RegionRaster& raster,
+                                        std::span<const LayoutShot> placed, double step, double r,
+                                        const DiskPattern& disk, bool disksInside) {
+  std::vector<std::uint8_t> ok(raster.cellCount(), 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(ok.size()); ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (!raster.cellOnRegion(k)) continue;
+    const double s = raster.cellS(k), t = raster.cellT(k);
+    ok[k] = !disksInside || diskOnRegion(frame, raster, frame.toWorld(s, t, raster.height(s, t)),
+                                         detail::surfaceNormal(frame, raster, s, t), r, disk);
+  }
+  // Cells within one step (3D) of a placed shot are within a step of it in the plane too.
+  const int reach = static_cast<int>(std::ceil(step / raster.cell())) + 1;
+  for (const LayoutShot& p : placed) {
+    const Eigen::Vector3d l = frame.toLocal(p.position);
+    const auto centre = raster.cellAt(std::clamp(l.x(), raster.sBegin(), raster.sEnd() - 1e-9),
+                                      std::clamp(l.y(), raster.tBegin(), raster.tEnd() - 1e-9));
+    if (!centre || l.x() < raster.sBegin() - step || l.x() > raster.sEnd() + step || l.y() < raster.tBegin() - step ||
+        l.y() > raster.tEnd() + step) {
+      continue;
+    }
+    const int c0 = static_cast<int>(*centre % static_cast<std::size_t>(raster.cols()));
+    const int r0 = static_cast<int>(*centre / static_cast<std::size_t>(raster.cols()));
+    for (int rr = std::max(0, r0 - reach); rr <= std::min(raster.rows() - 1, r0 + reach); ++rr) {
+      for (int cc = std::max(0, c0 - reach); cc <= std::min(raster.cols() - 1, c0 + reach); ++cc) {
+        const std::size_t k =
+            static_cast<std::size_t>(rr) * static_cast<std::size_t>(raster.cols()) + static_cast<std::size_t>(cc);
+        if (!ok[k]) continue;
+        const double s = raster.cellS(k), t = raster.cellT(k);
+        if ((frame.toWorld(s, t, raster.height(s, t)) - p.position).squaredNorm() < step * step) ok[k] = 0;
+      }
+    }
+  }
+  return ok;
+}
+
 struct Candidate {
   std::vector<std::vector<LatticeSite>> rows;  ///< the accepted sites per lattice row
   std::size_t accepted = 0, sites = 0;
@@ -165,7 +234,8 @@ struct Candidate {
 /// lies on the region and it is at least one step from every site. Each joins the row of the site nearest
 /// to it, in order along the row. Returns how many were added.
 std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, std::vector<std::vector<LatticeSite>>& rows,
-                     double step, double r, const SpacingGrid& placed, const ShotLayoutParams& params) {
+                     double step, double r, const SpacingGrid& placed, const DiskPattern& disk,
+                     const ShotLayoutParams& params) {
   struct Placed {
     Eigen::Vector3d x;
     std::size_t row;
@@ -214,7 +284,7 @@ std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, std::
     const LatticeSite q{sp.s, sp.t, frame.toWorld(sp.s, sp.t, raster.height(sp.s, sp.t))};
     if (nearest(q, step * (1 - 1e-9)) || placed.anyWithin(q.x, step)) continue;
     if (params.disksInside &&
-        !diskOnRegion(frame, raster, q.x, detail::surfaceNormal(frame, raster, q.s, q.t), r, params.rimSamples)) {
+        !diskOnRegion(frame, raster, q.x, detail::surfaceNormal(frame, raster, q.s, q.t), r, disk)) {
       continue;
     }
     const Placed* neighbour = nearest(q, 3 * step);
@@ -238,11 +308,11 @@ struct Oriented {
 };
 
 /// Rasterises the region in `frame` and grows the lattice at the phase (row 0's position across, its
-/// first site's along) that holds the most shots: a coarse search over phaseSteps^2 phases, then a finer
-/// one around the best.
+/// first site's along) that holds the most shots: phaseSteps^2 phases ranked, finer ones around the best
+/// few ranked, the best exactPhases of them grown.
 Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector3d>& pos,
                        const std::vector<Eigen::Vector3d>& nrm, const RegionSurroundings& around,
-                       const SpacingGrid& placed, double pointSpacing, double holeRadius,
+                       const SpacingGrid& placed, double pointSpacing, double holeRadius, const DiskPattern& disk,
                        const ShotLayoutParams& params) {
   const double spot = params.spotDiameter;
   std::vector<Eigen::Vector3d> local(pos.size()), localNormals(pos.size());
@@ -288,8 +358,7 @@ Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector
   auto accepted = [&](const LatticeSite& site) {
     if (placed.anyWithin(site.x, step)) return false;
     if (!params.disksInside) return raster.onRegion(site.s, site.t);
-    return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r,
-                        params.rimSamples);
+    return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r, disk);
   };
   auto grow = [&](double phaseS, double phaseT) {
     detail::LatticeParams lp;
@@ -316,36 +385,87 @@ Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector
     }
     return c;
   };
-  // Each phase grows its own lattice (in parallel); the first with the most shots wins, so the result does
-  // not depend on the number of threads.
-  auto bestOf = [&](const std::vector<Eigen::Vector2d>& trials) {
-    std::vector<Candidate> results(trials.size());
-#pragma omp parallel for schedule(dynamic)
-    for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(trials.size()); ++k) {
-      const auto u = static_cast<std::size_t>(k);
-      results[u] = grow(trials[u].x(), trials[u].y());
+
+  // Phase search. Growing a lattice per phase is costly, so the phases are ranked on one lattice (grown at
+  // phase 0) shifted across the raster: a phase scores the shifted sites that land on a cell where a shot
+  // would be accepted. Near its seed a lattice grown from a shifted seed is that shifted lattice; farther
+  // out on curved skin the two drift apart, so the best few phases are then grown exactly and the one
+  // holding most shots wins (ties: the better ranked), which does not depend on the number of threads.
+  const std::vector<std::uint8_t> fits = acceptanceMap(frame, raster, around.placed, step, r, disk, params.disksInside);
+  // Shifting the seed by an arc length shifts every site by about that arc length along the surface, so in
+  // the raster's parameters each site moves by the shift scaled by the surface's slope there.
+  struct BaseSite {
+    Eigen::Vector2d st, stretch;  ///< parameters; d(arc length)/ds and /dt there
+  };
+  auto stretchAt = [&](double s, double t) {
+    const double e = 2 * raster.cell();
+    const double hs = (raster.height(s + e, t) - raster.height(s - e, t)) / (2 * e);
+    const double ht = (raster.height(s, t + e) - raster.height(s, t - e)) / (2 * e);
+    return Eigen::Vector2d(std::sqrt(1 + hs * hs), std::sqrt(1 + ht * ht));
+  };
+  const Eigen::Vector2d seedStretch = stretchAt(0, 0);
+  std::vector<BaseSite> base;
+  {
+    detail::LatticeParams lp;
+    lp.step = step;
+    lp.hexagonal = hex;
+    for (const std::vector<LatticeSite>& row : detail::growLattice(frame, raster, lp)) {
+      for (const LatticeSite& site : row) base.push_back({{site.s, site.t}, stretchAt(site.s, site.t)});
     }
-    std::size_t best = 0;
-    for (std::size_t k = 1; k < results.size(); ++k) {
-      if (results[k].accepted > results[best].accepted) best = k;
+  }
+  // A phase is the seed's shift in arc length (along, across the rows).
+  auto score = [&](const Eigen::Vector2d& phase) {
+    std::size_t n = 0;
+    for (const BaseSite& b : base) {
+      const auto k = raster.cellAt(b.st.x() + phase.x() / b.stretch.x(), b.st.y() + phase.y() / b.stretch.y());
+      if (k && fits[*k]) ++n;
     }
-    return std::move(results[best]);
+    return n;
+  };
+  struct Ranked {
+    Eigen::Vector2d phase;
+    std::size_t score;
+  };
+  auto rank = [&](const std::vector<Eigen::Vector2d>& trialPhases) {
+    std::vector<Ranked> ranked(trialPhases.size());
+    for (std::size_t k = 0; k < trialPhases.size(); ++k) ranked[k] = {trialPhases[k], score(trialPhases[k])};
+    std::stable_sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
+    return ranked;
   };
   const int phases = params.phaseSteps;
   std::vector<Eigen::Vector2d> coarse;
   for (int i = 0; i < phases; ++i) {
     for (int j = 0; j < phases; ++j) coarse.emplace_back(step * i / phases, pitch * j / phases);
   }
-  out.lattice = bestOf(coarse);
-  std::vector<Eigen::Vector2d> fine{{out.lattice.phaseS, out.lattice.phaseT}};
-  for (int i = -2; i <= 2; ++i) {
-    for (int j = -2; j <= 2; ++j) {
-      if (i == 0 && j == 0) continue;
-      fine.emplace_back(out.lattice.phaseS + step * i / (4.0 * phases),
-                        out.lattice.phaseT + pitch * j / (4.0 * phases));
+  const std::vector<Ranked> coarseRanked = rank(coarse);
+  // A finer search (a quarter of the coarse step) around the best few coarse phases.
+  std::vector<Eigen::Vector2d> fine;
+  for (std::size_t c = 0; c < std::min<std::size_t>(params.refinedPhases, coarseRanked.size()); ++c) {
+    for (int i = -2; i <= 2; ++i) {
+      for (int j = -2; j <= 2; ++j) {
+        fine.push_back(coarseRanked[c].phase + Eigen::Vector2d(step * i / (4.0 * phases), pitch * j / (4.0 * phases)));
+      }
     }
   }
-  out.lattice = bestOf(fine);
+  const std::vector<Ranked> fineRanked = rank(fine);
+  std::vector<Eigen::Vector2d> trials;
+  for (const Ranked& f : fineRanked) {
+    if (trials.size() == static_cast<std::size_t>(params.exactPhases)) break;
+    const bool repeated = std::any_of(trials.begin(), trials.end(),
+                                      [&](const Eigen::Vector2d& t) { return (t - f.phase).norm() < 1e-12; });
+    if (!repeated) trials.push_back(f.phase);
+  }
+  std::vector<Candidate> results(trials.size());
+#pragma omp parallel for schedule(dynamic)
+  for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(trials.size()); ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    results[u] = grow(trials[u].x() / seedStretch.x(), trials[u].y() / seedStretch.y());
+  }
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < results.size(); ++k) {
+    if (results[k].accepted > results[best].accepted) best = k;
+  }
+  out.lattice = std::move(results[best]);
   return out;
 }
 
@@ -366,10 +486,11 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
                                              const ShotLayoutParams& params) {
   const double spot = params.spotDiameter;
   if (!std::isfinite(spot) || spot <= 0) return makeError(ErrorCode::InvalidArgument, "shot layout: spot must be > 0");
-  if (!(params.kernelRadius > 0) || params.rimSamples < 4 || params.phaseSteps < 1 || params.phaseSteps > 64 ||
+  if (!(params.normalRadius >= 0) || params.rimSamples < 4 || params.phaseSteps < 1 || params.phaseSteps > 64 ||
+      params.exactPhases < 1 || params.refinedPhases < 1 ||
       !(params.spacingMargin >= 0 && params.spacingMargin < 0.5)) {
     return makeError(ErrorCode::InvalidArgument,
-                     "shot layout: kernel radius, rim samples, phase steps or spacing margin invalid");
+                     "shot layout: normal radius, rim samples, phase steps or spacing margin invalid");
   }
   if (region.size() < 10) {
     return makeError(ErrorCode::Degenerate,
@@ -428,12 +549,13 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
       return makeError(ErrorCode::InvalidArgument, "shot layout: a placed shot is not finite");
     placed.insert(p.position);
   }
+  const DiskPattern disk(params.rimSamples);
   std::optional<Oriented> best;
   for (const RegionFrame& frame : frames) {
-    Oriented o = layoutInFrame(frame, pos, nrm, around, placed, out.pointSpacing, out.holeRadius, params);
+    Oriented o = layoutInFrame(frame, pos, nrm, around, placed, out.pointSpacing, out.holeRadius, disk, params);
     if (params.fillGaps) {
-      o.gapShots =
-          fillGaps(o.frame, *o.raster, o.lattice.rows, spot * (1.0 + params.spacingMargin), 0.5 * spot, placed, params);
+      o.gapShots = fillGaps(o.frame, *o.raster, o.lattice.rows, spot * (1.0 + params.spacingMargin), 0.5 * spot, placed,
+                            disk, params);
     }
     if (!best || o.lattice.accepted + o.gapShots > best->lattice.accepted + best->gapShots) best = std::move(o);
   }
@@ -453,11 +575,13 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   for (const std::vector<LatticeSite>& row : best->lattice.rows) {
     std::vector<LayoutShot> shots;
     for (const LatticeSite& site : row) {
-      Eigen::Vector3d q = Eigen::Vector3d::Zero();
-      for (const Neighbor& nb : regionIndex.withinRadius(site.x, params.kernelRadius)) q += nrm[nb.index];
-      const Eigen::Vector3d normal =
-          q.norm() > 1e-9 ? Eigen::Vector3d(q.normalized()) : detail::surfaceNormal(frame, raster, site.s, site.t);
-      shots.push_back({site.x, normal, out.rows});
+      const auto normal =
+          shotNormal(regionIndex, nrm, site.x, params.normalRadius > 0 ? params.normalRadius : 0.5 * spot, frame.n);
+      if (!normal) {
+        ++out.rejectedOffSkin;
+        continue;
+      }
+      shots.push_back({site.x, *normal, out.rows});
     }
     if (!forward) std::reverse(shots.begin(), shots.end());
     forward = !forward;

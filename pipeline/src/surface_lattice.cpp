@@ -70,6 +70,20 @@ std::vector<LatticeSite> nextRow(const Surface& surface, const std::vector<Latti
   parents.push_back(surface.along(row.front(), left.x(), left.y(), step));
   parents.insert(parents.end(), row.begin(), row.end());
   parents.push_back(surface.along(row.back(), right.x(), right.y(), step));
+  // A hole in the row (neighbours two or more steps apart, where no site could be placed) would leave a hole
+  // in every row after it: the missing parents are put back, one step apart along the row.
+  {
+    std::vector<LatticeSite> mended{parents.front()};
+    for (std::size_t j = 1; j < parents.size(); ++j) {
+      const LatticeSite& q = parents[j];
+      for (int k = 0; k < 8 && (q.x - mended.back().x).norm() > 1.99 * step; ++k) {
+        const Eigen::Vector2d d = direction(mended.back(), q);
+        mended.push_back(surface.along(mended.back(), d.x(), d.y(), step));
+      }
+      mended.push_back(q);
+    }
+    parents = std::move(mended);
+  }
 
   const double across = hexagonal ? step : std::sqrt(2.0) * step;
   std::vector<LatticeSite> out;

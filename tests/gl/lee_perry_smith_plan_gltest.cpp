@@ -105,9 +105,9 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
     const RegionPlan& h = hex->regions[i];
     const RegionPlan& s = square->regions[i];
     ASSERT_FALSE(h.error) << h.name << ": " << h.error->message;
-    // The sides of this scan's face turn further sideways than the built-in head's: a shot there may need the
-    // beam tilted by more than 6 degrees off the normal; it stays in the plan, reported.
-    EXPECT_LE(h.unreachable, 1u) << h.name;
+    // Every shot reachable (a site where the region's raster bridges a gap in the sampled skin, whose
+    // surface there turns sideways out of the arm's reach, gets no shot).
+    EXPECT_EQ(h.unreachable, 0u) << h.name;
     EXPECT_LT(h.coverage.overlapFraction, 1e-4) << h.name;
     std::cout << "Lee Perry-Smith " << h.name << ": hex " << h.shots.size() << " shots Phi "
               << h.coverage.coveredFraction << " | s-path " << s.shots.size() << " Phi " << s.coverage.coveredFraction

@@ -167,7 +167,7 @@ std::vector<SurfacePoint> randomCap(double R) {
 TEST(ShotLayout, RandomlySampledCapsHexBeatsSPathWithoutOverlap) {
   // Flat: 174 hexagonal disks (76 %) fit the 30 mm disk (centres within 28 mm: about 177 on the ideal
   // lattice), the square lattice 151 (66 %); on a sphere of radius 70 mm (a cheek) the hexagonal lattice
-  // loses a few to the curvature (162, 71 %; square 146).
+  // loses a few to the curvature (161, 71 %; square 143).
   for (const double R : {0.0, 0.07}) {
     const std::vector<SurfacePoint> cap = randomCap(R);
     ShotLayoutParams sp;

@@ -33,14 +33,17 @@ struct ShotLayoutParams {
   ShotPattern pattern = ShotPattern::Hex;
   double spotDiameter = 0.004;  ///< m
   bool disksInside = true;
-  double kernelRadius = 0.0015;  ///< m, k_avg: region points averaged into a shot's normal
+  /// m, radius of the averaging kernel k_avg whose points' mean normal is a shot's normal (0: the spot's)
+  double normalRadius = 0;
   /// m, least radius of the sampling holes closed in the region's raster; raised to what the sampling
   /// needs (the 99.5th percentile of the distance from a random spot of the surface to its nearest sample)
   double supportTolerance = 0.0005;
   int rimSamples = 24;  ///< points checked on each disk's rim (and half as many at 0.6 of the radius)
   /// Relative margin added to the distance between neighbouring shots (for the surface's sampling error).
   double spacingMargin = 0.002;
-  int phaseSteps = 12;  ///< lattice phases tried along and across the rows (phaseSteps^2 lattices)
+  int phaseSteps = 12;    ///< lattice phases ranked along and across the rows (phaseSteps^2, then finer)
+  int refinedPhases = 8;  ///< the best coarse phases searched finer around (at a quarter of the step)
+  int exactPhases = 32;   ///< of all those, the best ranked grown exactly (the one holding most shots wins)
   /// Then add a disk wherever one still fits (along ragged edges, at the lattice's defects on curved skin),
   /// nearest the region's edge first; it joins the nearest row.
   bool fillGaps = true;
@@ -60,6 +63,7 @@ struct RegionShotLayout {
   std::size_t candidates = 0;       ///< lattice sites of the chosen phase over the region's grid
   std::size_t rejectedOutside = 0;  ///< of those, sites whose disk would leave the region
   std::size_t rejectedSpacing = 0;  ///< sites dropped because another shot was nearer than a spot
+  std::size_t rejectedOffSkin = 0;  ///< sites with no sampled skin under them, or skin facing away
   std::size_t gapShots = 0;         ///< shots added off the lattice where a disk still fitted
   double pointSpacing = 0;          ///< m, median nearest-neighbour distance of the region's points
   double holeRadius = 0;            ///< m, sampling holes closed in the region's raster
