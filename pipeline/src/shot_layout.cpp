@@ -234,8 +234,8 @@ struct Candidate {
 /// lies on the region and it is at least one step from every site. Each joins the row of the site nearest
 /// to it, in order along the row. Returns how many were added.
 std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, std::vector<std::vector<LatticeSite>>& rows,
-                     double step, double r, const SpacingGrid& placed, const DiskPattern& disk,
-                     const ShotLayoutParams& params) {
+                     const Eigen::Vector2d& along, double step, double r, const SpacingGrid& placed,
+                     const DiskPattern& disk, const ShotLayoutParams& params) {
   struct Placed {
     Eigen::Vector3d x;
     std::size_t row;
@@ -295,25 +295,24 @@ std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, std::
     ++added;
   }
   for (std::vector<LatticeSite>& row : rows) {
-    std::stable_sort(row.begin(), row.end(), [](const LatticeSite& a, const LatticeSite& b) { return a.s < b.s; });
+    std::stable_sort(row.begin(), row.end(), [&](const LatticeSite& a, const LatticeSite& b) {
+      return a.s * along.x() + a.t * along.y() < b.s * along.x() + b.t * along.y();
+    });
   }
   return added;
 }
 
-struct Oriented {
+/// The region rasterised in its frame, with the cells where a shot would be accepted.
+struct PreparedRegion {
   RegionFrame frame;
   std::unique_ptr<RegionRaster> raster;
-  Candidate lattice;
-  std::size_t gapShots = 0;
+  std::vector<std::uint8_t> fits;
 };
 
-/// Rasterises the region in `frame` and grows the lattice at the phase (row 0's position across, its
-/// first site's along) that holds the most shots: phaseSteps^2 phases ranked, finer ones around the best
-/// few ranked, the best exactPhases of them grown.
-Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector3d>& pos,
-                       const std::vector<Eigen::Vector3d>& nrm, const RegionSurroundings& around,
-                       const SpacingGrid& placed, double pointSpacing, double holeRadius, const DiskPattern& disk,
-                       const ShotLayoutParams& params) {
+PreparedRegion prepareRegion(const RegionFrame& frame, const std::vector<Eigen::Vector3d>& pos,
+                             const std::vector<Eigen::Vector3d>& nrm, const RegionSurroundings& around,
+                             double pointSpacing, double holeRadius, const DiskPattern& disk,
+                             const ShotLayoutParams& params) {
   const double spot = params.spotDiameter;
   std::vector<Eigen::Vector3d> local(pos.size()), localNormals(pos.size());
   double smin = std::numeric_limits<double>::infinity(), smax = -smin, tmin = smin, tmax = -smin;
@@ -346,11 +345,23 @@ Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector
     return out;
   };
   const std::vector<Eigen::Vector3d> otherLocal = nearby(around.bounding), sharedLocal = nearby(around.shared);
-  Oriented out;
+  PreparedRegion out;
   out.frame = frame;
   out.raster = std::make_unique<RegionRaster>(local, localNormals, otherLocal, sharedLocal, rp);
-  const RegionRaster& raster = *out.raster;
+  out.fits = acceptanceMap(frame, *out.raster, around.placed, spot * (1.0 + params.spacingMargin), 0.5 * spot, disk,
+                           params.disksInside);
+  return out;
+}
 
+/// The lattice with its rows turned by `angle` (in the region's plane) at the phase (row 0's position
+/// across, its first site's along) that holds the most shots: phaseSteps^2 phases ranked, finer ones around
+/// the best few ranked, the best exactPhases of them grown.
+Candidate searchLattice(const PreparedRegion& region, double angle, const SpacingGrid& placed, const DiskPattern& disk,
+                        const ShotLayoutParams& params) {
+  const RegionFrame& frame = region.frame;
+  const RegionRaster& raster = *region.raster;
+  const std::vector<std::uint8_t>& fits = region.fits;
+  const double spot = params.spotDiameter;
   const bool hex = params.pattern == ShotPattern::Hex;
   const double step = spot * (1.0 + params.spacingMargin);
   const double pitch = hex ? std::sqrt(3.0) / 2 * step : step;
@@ -366,6 +377,7 @@ Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector
     lp.hexagonal = hex;
     lp.phaseS = phaseS;
     lp.phaseT = phaseT;
+    lp.angle = angle;
     Candidate c;
     c.phaseS = phaseS;
     c.phaseT = phaseT;
@@ -391,17 +403,22 @@ Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector
   // would be accepted. Near its seed a lattice grown from a shifted seed is that shifted lattice; farther
   // out on curved skin the two drift apart, so the best few phases are then grown exactly and the one
   // holding most shots wins (ties: the better ranked), which does not depend on the number of threads.
-  const std::vector<std::uint8_t> fits = acceptanceMap(frame, raster, around.placed, step, r, disk, params.disksInside);
   // Shifting the seed by an arc length shifts every site by about that arc length along the surface, so in
   // the raster's parameters each site moves by the shift scaled by the surface's slope there.
+  const Eigen::Vector2d along(std::cos(angle), std::sin(angle)), across(-along.y(), along.x());
   struct BaseSite {
-    Eigen::Vector2d st, stretch;  ///< parameters; d(arc length)/ds and /dt there
+    Eigen::Vector2d st, stretch;  ///< parameters; d(arc length)/d(parameter) along and across the rows there
   };
   auto stretchAt = [&](double s, double t) {
     const double e = 2 * raster.cell();
     const double hs = (raster.height(s + e, t) - raster.height(s - e, t)) / (2 * e);
     const double ht = (raster.height(s, t + e) - raster.height(s, t - e)) / (2 * e);
-    return Eigen::Vector2d(std::sqrt(1 + hs * hs), std::sqrt(1 + ht * ht));
+    const double ha = hs * along.x() + ht * along.y(), hc = hs * across.x() + ht * across.y();
+    return Eigen::Vector2d(std::sqrt(1 + ha * ha), std::sqrt(1 + hc * hc));
+  };
+  // The parameters a phase (arc lengths along and across the rows) moves a point with this stretch by.
+  auto shift = [&](const Eigen::Vector2d& phase, const Eigen::Vector2d& stretch) -> Eigen::Vector2d {
+    return phase.x() / stretch.x() * along + phase.y() / stretch.y() * across;
   };
   const Eigen::Vector2d seedStretch = stretchAt(0, 0);
   std::vector<BaseSite> base;
@@ -409,6 +426,7 @@ Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector
     detail::LatticeParams lp;
     lp.step = step;
     lp.hexagonal = hex;
+    lp.angle = angle;
     for (const std::vector<LatticeSite>& row : detail::growLattice(frame, raster, lp)) {
       for (const LatticeSite& site : row) base.push_back({{site.s, site.t}, stretchAt(site.s, site.t)});
     }
@@ -417,7 +435,8 @@ Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector
   auto score = [&](const Eigen::Vector2d& phase) {
     std::size_t n = 0;
     for (const BaseSite& b : base) {
-      const auto k = raster.cellAt(b.st.x() + phase.x() / b.stretch.x(), b.st.y() + phase.y() / b.stretch.y());
+      const Eigen::Vector2d q = b.st + shift(phase, b.stretch);
+      const auto k = raster.cellAt(q.x(), q.y());
       if (k && fits[*k]) ++n;
     }
     return n;
@@ -459,14 +478,14 @@ Oriented layoutInFrame(const RegionFrame& frame, const std::vector<Eigen::Vector
 #pragma omp parallel for schedule(dynamic)
   for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(trials.size()); ++k) {
     const auto u = static_cast<std::size_t>(k);
-    results[u] = grow(trials[u].x() / seedStretch.x(), trials[u].y() / seedStretch.y());
+    const Eigen::Vector2d seed = shift(trials[u], seedStretch);
+    results[u] = grow(seed.x(), seed.y());
   }
   std::size_t best = 0;
   for (std::size_t k = 1; k < results.size(); ++k) {
     if (results[k].accepted > results[best].accepted) best = k;
   }
-  out.lattice = std::move(results[best]);
-  return out;
+  return std::move(results[best]);
 }
 
 }  // namespace
@@ -530,19 +549,6 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   out.pointSpacing = medianSpacing(regionIndex, pos);
   out.holeRadius = std::max(params.supportTolerance, samplingHoleRadius(regionIndex, pos, nrm, out.pointSpacing));
 
-  // The paper's orientation (rows along the longer extent); the hexagonal layout also tries the lattice
-  // turned by 15, 30 and 45 degrees (30 is the rows across: the lattice repeats every 60) and keeps the
-  // one that holds most shots.
-  std::vector<RegionFrame> frames{paper};
-  if (params.pattern == ShotPattern::Hex) {
-    for (const double deg : {15.0, 30.0, 45.0}) {
-      const double th = deg * std::numbers::pi / 180.0;
-      RegionFrame turned = paper;
-      turned.a = (std::cos(th) * paper.a + std::sin(th) * paper.b).normalized();
-      turned.b = paper.n.cross(turned.a);
-      frames.push_back(turned);
-    }
-  }
   SpacingGrid placed(spot);
   for (const LayoutShot& p : around.placed) {
     if (!p.position.allFinite())
@@ -550,19 +556,37 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     placed.insert(p.position);
   }
   const DiskPattern disk(params.rimSamples);
-  std::optional<Oriented> best;
-  for (const RegionFrame& frame : frames) {
-    Oriented o = layoutInFrame(frame, pos, nrm, around, placed, out.pointSpacing, out.holeRadius, disk, params);
-    if (params.fillGaps) {
-      o.gapShots = fillGaps(o.frame, *o.raster, o.lattice.rows, spot * (1.0 + params.spacingMargin), 0.5 * spot, placed,
-                            disk, params);
-    }
-    if (!best || o.lattice.accepted + o.gapShots > best->lattice.accepted + best->gapShots) best = std::move(o);
+  const PreparedRegion prepared =
+      prepareRegion(paper, pos, nrm, around, out.pointSpacing, out.holeRadius, disk, params);
+  const RegionFrame& frame = prepared.frame;
+  const RegionRaster& raster = *prepared.raster;
+
+  // The paper's orientation (rows along the longer extent); the hexagonal layout also tries the lattice
+  // turned by 15, 30 and 45 degrees (30 is the rows across: the lattice repeats every 60) and keeps the
+  // one that holds most shots.
+  std::vector<double> angles{0.0};
+  if (params.pattern == ShotPattern::Hex) {
+    for (const double deg : {15.0, 30.0, 45.0}) angles.push_back(deg * std::numbers::pi / 180.0);
   }
-  const RegionFrame& frame = best->frame;
-  const RegionRaster& raster = *best->raster;
-  out.rowDirection = frame.a;
-  out.stackDirection = frame.b;
+  struct Oriented {
+    double angle = 0;
+    Candidate lattice;
+    std::size_t gapShots = 0;
+  };
+  std::optional<Oriented> chosen;
+  for (const double angle : angles) {
+    Oriented o{angle, searchLattice(prepared, angle, placed, disk, params), 0};
+    if (params.fillGaps) {
+      o.gapShots = fillGaps(frame, raster, o.lattice.rows, {std::cos(angle), std::sin(angle)},
+                            spot * (1.0 + params.spacingMargin), 0.5 * spot, placed, disk, params);
+    }
+    if (!chosen || o.lattice.accepted + o.gapShots > chosen->lattice.accepted + chosen->gapShots) {
+      chosen = std::move(o);
+    }
+  }
+  const Oriented* best = &*chosen;
+  out.rowDirection = (std::cos(best->angle) * frame.a + std::sin(best->angle) * frame.b).normalized();
+  out.stackDirection = frame.n.cross(out.rowDirection);
   out.area = static_cast<double>(raster.regionCells()) * raster.cell() * raster.cell();
   out.candidates = best->lattice.sites;
   out.rejectedOutside = best->lattice.sites - best->lattice.accepted;

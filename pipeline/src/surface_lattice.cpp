@@ -130,20 +130,24 @@ std::vector<std::vector<LatticeSite>> growLattice(const RegionFrame& frame, cons
                                                   const LatticeParams& params) {
   const Surface surface(frame, raster);
   const double step = params.step;
+  const double dx = std::cos(params.angle), dy = std::sin(params.angle);
   std::vector<LatticeSite> row0;
   {
     std::vector<LatticeSite> leftward;
     LatticeSite p = surface.at(params.phaseS, params.phaseT);
-    for (LatticeSite q = p; surface.inGrid(q); q = surface.along(q, -1, 0, step)) leftward.push_back(q);
+    for (LatticeSite q = p; surface.inGrid(q); q = surface.along(q, -dx, -dy, step)) leftward.push_back(q);
     row0.assign(leftward.rbegin(), leftward.rend());
     if (!row0.empty()) {
-      for (LatticeSite q = surface.along(p, 1, 0, step); surface.inGrid(q); q = surface.along(q, 1, 0, step)) {
+      for (LatticeSite q = surface.along(p, dx, dy, step); surface.inGrid(q); q = surface.along(q, dx, dy, step)) {
         row0.push_back(q);
       }
     }
   }
-  // Rows advance at least half a step each: the grid's height bounds their number.
-  const auto maxRows = static_cast<std::size_t>((raster.tEnd() - raster.tBegin()) / (0.5 * step)) + 2;
+  // Rows advance at least half a step each: the grid's diagonal bounds their number.
+  const auto maxRows =
+      static_cast<std::size_t>(std::hypot(raster.sEnd() - raster.sBegin(), raster.tEnd() - raster.tBegin()) /
+                               (0.5 * step)) +
+      2;
   std::vector<std::vector<LatticeSite>> below, above;
   for (std::vector<LatticeSite> r = row0; r.size() >= 2 && below.size() < maxRows;) {
     r = nextRow(surface, r, step, params.hexagonal, -1.0);

@@ -1,6 +1,7 @@
 #pragma once
 // A lattice of sites on a rasterised surface (region_raster.hpp), grown row by row with exact 3D distances:
-//  - row 0 runs along s at t = phaseT, its sites one step apart (chord) from s = phaseS both ways;
+//  - row 0 runs through (phaseS, phaseT) along s (or turned by `angle`), its sites one step apart (chord)
+//    both ways;
 //  - each next row (both ways from row 0) puts a site at distance `step` from two neighbours of the row
 //    before: the apex of their equilateral triangle (hexagonal lattice), or one step straight across and
 //    sqrt(2) steps from the next neighbour (square lattice);
@@ -26,9 +27,10 @@ struct LatticeParams {
   bool hexagonal = true;
   double phaseS = 0;  ///< m, s of row 0's first site
   double phaseT = 0;  ///< m, t of row 0
+  double angle = 0;   ///< rad, direction of row 0 in the (s, t) plane (0: along s)
 };
 
-/// Rows in order of increasing t (each row's sites in order of increasing s).
+/// Rows in order across (increasing t when angle = 0), each row's sites in order along it.
 std::vector<std::vector<LatticeSite>> growLattice(const RegionFrame& frame, const RegionRaster& raster,
                                                   const LatticeParams& params);
 
