@@ -157,14 +157,16 @@ std::optional<Eigen::Vector3d> shotNormal(const PointIndex& index, const std::ve
 /// Shot positions hashed on a 3D grid of one step, to find quickly whether a site keeps clear of them.
 class SpacingGrid {
  public:
-  explicit SpacingGrid(double step) : m_step(step) {}
-  void insert(const Eigen::Vector3d& x) { m_cells[key(x, 0, 0, 0)].push_back(x); }
-  /// Some stored position is nearer than d (d <= step).
+  /// Queries reach at most `reach`; the cells are twice that, so a query looks at no more than 8 of them.
+  explicit SpacingGrid(double reach) : m_cell(2 * reach) {}
+  void insert(const Eigen::Vector3d& x) { m_cells[key(cellOf(x.x()), cellOf(x.y()), cellOf(x.z()))].push_back(x); }
+  /// Some stored position is nearer than d (d <= reach).
   bool anyWithin(const Eigen::Vector3d& x, double d) const {
-    for (int i = -1; i <= 1; ++i) {
-      for (int j = -1; j <= 1; ++j) {
-        for (int k = -1; k <= 1; ++k) {
-          const auto it = m_cells.find(key(x, i, j, k));
+    if (m_cells.empty()) return false;
+    for (std::int64_t i = cellOf(x.x() - d); i <= cellOf(x.x() + d); ++i) {
+      for (std::int64_t j = cellOf(x.y() - d); j <= cellOf(x.y() + d); ++j) {
+        for (std::int64_t k = cellOf(x.z() - d); k <= cellOf(x.z() + d); ++k) {
+          const auto it = m_cells.find(key(i, j, k));
           if (it == m_cells.end()) continue;
           for (const Eigen::Vector3d& p : it->second) {
             if ((p - x).squaredNorm() < d * d) return true;
@@ -176,11 +178,11 @@ class SpacingGrid {
   }
 
  private:
-  std::int64_t key(const Eigen::Vector3d& x, int di, int dj, int dk) const {
-    const auto c = [this](double v, int d) { return static_cast<std::int64_t>(std::floor(v / m_step)) + d; };
-    return ((c(x.x(), di) & 0x1fffff) << 42) | ((c(x.y(), dj) & 0x1fffff) << 21) | (c(x.z(), dk) & 0x1fffff);
+  std::int64_t cellOf(double v) const { return static_cast<std::int64_t>(std::floor(v / m_cell)); }
+  static std::int64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
+    return ((i & 0x1fffff) << 42) | ((j & 0x1fffff) << 21) | (k & 0x1fffff);
   }
-  double m_step;
+  double m_cell;
   std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> m_cells;
 };
 
@@ -549,7 +551,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   out.pointSpacing = medianSpacing(regionIndex, pos);
   out.holeRadius = std::max(params.supportTolerance, samplingHoleRadius(regionIndex, pos, nrm, out.pointSpacing));
 
-  SpacingGrid placed(spot);
+  SpacingGrid placed(spot * (1.0 + params.spacingMargin));
   for (const LayoutShot& p : around.placed) {
     if (!p.position.allFinite())
       return makeError(ErrorCode::InvalidArgument, "shot layout: a placed shot is not finite");

@@ -136,8 +136,8 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   }
   CoverageParams cp;
   cp.spotDiameter = spot;
-  std::vector<SurfacePoint> allSelected;
-  std::vector<double> allAreas;
+  // The regions' points are disjoint: the figures of them all add up from the regions' (the gap: the largest).
+  double area = 0, covered = 0, overlapped = 0;
   for (std::size_t k = 0; k < plan.regions.size(); ++k) {
     const std::vector<SurfacePoint>& inside = insides[k];
     if (inside.empty()) continue;
@@ -149,13 +149,19 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
     } else {
       continue;
     }
-    if (auto c = evaluateCoverage(inside, all, cp, areas)) plan.regions[k].coverage = *c;
-    allSelected.insert(allSelected.end(), inside.begin(), inside.end());
-    allAreas.insert(allAreas.end(), areas.begin(), areas.end());
+    auto c = evaluateCoverage(inside, all, cp, areas);
+    if (!c) continue;
+    plan.regions[k].coverage = *c;
+    area += c->area;
+    covered += c->coveredFraction * c->area;
+    overlapped += c->overlapFraction * c->area;
+    plan.coverage.points += c->points;
+    plan.coverage.largestGap = std::max(plan.coverage.largestGap, c->largestGap);
   }
-  if (!allSelected.empty()) {
-    if (auto c = evaluateCoverage(allSelected, all, cp, allAreas)) plan.coverage = *c;
-  }
+  plan.coverage.area = area;
+  plan.coverage.shots = all.size();
+  plan.coverage.coveredFraction = area > 0 ? covered / area : 0.0;
+  plan.coverage.overlapFraction = area > 0 ? overlapped / area : 0.0;
   return plan;
 }
 

@@ -17,8 +17,8 @@ class Surface {
 
   /// The point one chord `d` from `from` along the parameter-space direction (ds, dt) (unit), by bisection.
   LatticeSite along(const LatticeSite& from, double ds, double dt, double d) const {
-    double lo = 0, hi = d;  // the chord over a parameter distance d is at least d
-    for (int i = 0; i < 48; ++i) {
+    double lo = 0, hi = d;          // the chord over a parameter distance d is at least d
+    for (int i = 0; i < 36; ++i) {  // to a part in 7e10 of d
       const double mid = 0.5 * (lo + hi);
       ((at(from.s + mid * ds, from.t + mid * dt).x - from.x).norm() < d ? lo : hi) = mid;
     }
