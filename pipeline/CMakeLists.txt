@@ -25,6 +25,7 @@ add_library(skinlaser_pipeline
   src/surface_lattice.cpp
   src/shot_layout.cpp
   src/shot_plan.cpp
+  src/json_geometry.cpp
   src/plan_json.cpp
   src/scan_frontal.cpp
   src/screen_selection.cpp

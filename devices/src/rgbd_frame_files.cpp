@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "devices/rgbd_recording.hpp"
+#include "pipeline/cloud_io.hpp"
+#include "pipeline/json_geometry.hpp"
 #include "pipeline/ur_pose.hpp"
 
 namespace skinlaser::devices {
@@ -52,25 +54,6 @@ Expected<T> field(const json& j, const char* key, const fs::path& file) {
   }
 }
 
-Expected<Pose> poseFromJson(const json& j, const fs::path& file) {
-  if (!j.is_array() || j.size() != 4) return tl::unexpected(corrupt(file, "T_B_C must be a 4x4 array of rows"));
-  Eigen::Matrix4d T;
-  for (int r = 0; r < 4; ++r) {
-    if (!j[r].is_array() || j[r].size() != 4) return tl::unexpected(corrupt(file, "T_B_C must be a 4x4 array of rows"));
-    for (int c = 0; c < 4; ++c) {
-      if (!j[r][c].is_number()) return tl::unexpected(corrupt(file, "T_B_C holds a non-number"));
-      T(r, c) = j[r][c].get<double>();
-    }
-  }
-  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-  if (!T.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
-      std::abs(R.determinant() - 1.0) > 1e-6 || (T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 0)
-    return tl::unexpected(corrupt(file, "T_B_C is not a rigid transform"));
-  Pose pose;
-  pose.matrix() = T;
-  return pose;
-}
-
 }  // namespace
 
 fs::path colorPath(const fs::path& dir, std::size_t index) {
@@ -96,32 +79,16 @@ Expected<void> writeRecordedFrame(const fs::path& dir, std::size_t index, const 
   j["color"] = colorPath(dir, index).filename().string();
   j["depth"] = depthPath(dir, index).filename().string();
   j["depth_unit"] = 0.001;
-  j["intrinsics"] = {{"width", frame.K.width}, {"height", frame.K.height}, {"fx", frame.K.fx},
-                     {"fy", frame.K.fy},       {"cx", frame.K.cx},         {"cy", frame.K.cy}};
+  j["intrinsics"] = intrinsicsToJson(frame.K);
   if (frame.T_B_C) {
-    json rows = json::array();
-    for (int r = 0; r < 4; ++r) {
-      rows.push_back(json::array());
-      for (int c = 0; c < 4; ++c) rows.back().push_back(frame.T_B_C->matrix()(r, c));
-    }
-    j["T_B_C"] = rows;
+    j["T_B_C"] = poseToJson(*frame.T_B_C);
     j["T_B_C_ur"] = toUrPose(*frame.T_B_C).v;
   } else {
     j["T_B_C"] = nullptr;
     j["T_B_C_ur"] = nullptr;
   }
-  // Written to a temporary name and renamed: the JSON appears whole, after both images.
-  const fs::path path = metadataPath(dir, index);
-  const fs::path tmp = fs::path(path.string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << j.dump(2) << "\n";
-    if (!out) return makeError(ErrorCode::Io, tmp.string() + ": cannot write");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return makeError(ErrorCode::Io, path.string() + ": cannot rename the temporary file: " + ec.message());
-  return {};
+  // Written whole (temporary name, then renamed), after both images.
+  return writeFileAtomic(metadataPath(dir, index).string(), j.dump(2) + "\n");
 }
 
 Expected<RgbdFrame> readRecordedFrame(const fs::path& dir, std::size_t index) {
@@ -151,24 +118,16 @@ Expected<RgbdFrame> readRecordedFrame(const fs::path& dir, std::size_t index) {
   if (!timestamp) return tl::unexpected(timestamp.error());
   if (!depthUnit) return tl::unexpected(depthUnit.error());
   if (*depthUnit != 0.001) return tl::unexpected(corrupt(file, "depth_unit must be 0.001 (millimetres)"));
-  const auto intr = j.find("intrinsics");
-  if (intr == j.end() || !intr->is_object()) return tl::unexpected(corrupt(file, "missing object \"intrinsics\""));
+  auto K = intrinsicsFromJson(j.value("intrinsics", json()));
+  if (!K) return tl::unexpected(corrupt(file, K.error().message));
   RgbdFrame frame;
   frame.sequence = *sequence;
   frame.timestamp = *timestamp;
-  auto width = field<int>(*intr, "width", file), height = field<int>(*intr, "height", file);
-  auto fx = field<double>(*intr, "fx", file), fy = field<double>(*intr, "fy", file);
-  auto cx = field<double>(*intr, "cx", file), cy = field<double>(*intr, "cy", file);
-  for (const auto* e : {&width, &height})
-    if (!*e) return tl::unexpected(e->error());
-  for (const auto* e : {&fx, &fy, &cx, &cy})
-    if (!*e) return tl::unexpected(e->error());
-  frame.K = CameraIntrinsics{*width, *height, *fx, *fy, *cx, *cy};
-  if (!frame.K.valid()) return tl::unexpected(corrupt(file, "intrinsics are not positive"));
+  frame.K = *K;
   const auto pose = j.find("T_B_C");
   if (pose != j.end() && !pose->is_null()) {
-    auto T = poseFromJson(*pose, file);
-    if (!T) return tl::unexpected(T.error());
+    auto T = poseFromJson(*pose);
+    if (!T) return tl::unexpected(corrupt(file, "T_B_C: " + T.error().message));
     frame.T_B_C = *T;
     const auto ur = j.find("T_B_C_ur");
     if (ur != j.end() && !ur->is_null()) {

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/cloud_io.hpp"
+#include "pipeline/json_geometry.hpp"
 
 namespace skinlaser {
 
@@ -35,42 +36,12 @@ Expected<ScanFrontal> readScanFrontal(const std::string& dir) {
   }
   const json& f = root["frontal"];
   ScanFrontal out;
-  const json& k = f.value("intrinsics", json());
-  if (!k.is_object() || !k.contains("width") || !k["width"].is_number_integer() || !k.contains("height") ||
-      !k["height"].is_number_integer()) {
-    return bad(file, "frontal.intrinsics needs integer width and height");
-  }
-  out.intrinsics.width = k["width"].get<int>();
-  out.intrinsics.height = k["height"].get<int>();
-  for (const char* name : {"fx", "fy", "cx", "cy"}) {
-    double v = 0;
-    if (!k.contains(name) || !number(k[name], v))
-      return bad(file, std::string("frontal.intrinsics.") + name + " is not a number");
-    (name[0] == 'f' ? (name[1] == 'x' ? out.intrinsics.fx : out.intrinsics.fy)
-                    : (name[1] == 'x' ? out.intrinsics.cx : out.intrinsics.cy)) = v;
-  }
-  if (out.intrinsics.width <= 0 || out.intrinsics.height <= 0 || out.intrinsics.fx <= 0 || out.intrinsics.fy <= 0) {
-    return bad(file, "frontal.intrinsics: sizes and focal lengths must be positive");
-  }
-  const json& T = f.value("T_B_C", json());
-  if (!T.is_array() || T.size() != 4) return bad(file, "frontal.T_B_C must be a 4x4 array");
-  Eigen::Matrix4d m;
-  for (int r = 0; r < 4; ++r) {
-    if (!T[static_cast<std::size_t>(r)].is_array() || T[static_cast<std::size_t>(r)].size() != 4) {
-      return bad(file, "frontal.T_B_C must be a 4x4 array");
-    }
-    for (int c = 0; c < 4; ++c) {
-      if (!number(T[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)], m(r, c))) {
-        return bad(file, "frontal.T_B_C holds a value that is not a number");
-      }
-    }
-  }
-  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R.determinant() < 0 ||
-      (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9) {
-    return bad(file, "frontal.T_B_C is not a rigid transform");
-  }
-  out.T_B_C = makePose(R, m.topRightCorner<3, 1>());
+  auto K = intrinsicsFromJson(f.value("intrinsics", json()));
+  if (!K) return bad(file, "frontal." + K.error().message);
+  out.intrinsics = *K;
+  auto T = poseFromJson(f.value("T_B_C", json()));
+  if (!T) return bad(file, "frontal.T_B_C: " + T.error().message);
+  out.T_B_C = *T;
   const json& l = f.value("landmarks", json());
   if (!l.is_array() || l.size() != 68)
     return bad(file, "frontal.landmarks must hold the 68 [u, v] points of dlib's model");
@@ -95,20 +66,10 @@ Expected<void> writeScanFrontal(const std::string& dir, const ScanFrontal& front
   }
   root["format"] = "skinlaser-scan";
   root["version"] = 1;
-  const CameraIntrinsics& k = frontal.intrinsics;
-  json T = json::array();
-  for (int r = 0; r < 4; ++r) {
-    json row = json::array();
-    for (int c = 0; c < 4; ++c) row.push_back(frontal.T_B_C.matrix()(r, c));
-    T.push_back(row);
-  }
   json l = json::array();
   for (const Eigen::Vector2d& p : frontal.landmarks) l.push_back({p.x(), p.y()});
   root["frontal"] = {
-      {"intrinsics",
-       {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}}},
-      {"T_B_C", T},
-      {"landmarks", l}};
+      {"intrinsics", intrinsicsToJson(frontal.intrinsics)}, {"T_B_C", poseToJson(frontal.T_B_C)}, {"landmarks", l}};
   return writeFileAtomic(file.string(), root.dump(1) + "\n");
 }
 

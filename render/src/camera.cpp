@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "pipeline/screen_selection.hpp"
+
 namespace skinlaser::render {
 namespace {
 
@@ -23,26 +25,14 @@ Eigen::Matrix4f perspective(float fovY, float aspect, float nearPlane, float far
   return p;
 }
 
+// The pinhole camera's OpenGL matrices are the pipeline's (screen_selection.hpp), so that what the viewer
+// draws and what a lasso drawn on it selects share one projection.
 Eigen::Matrix4f projectionFromIntrinsics(const CameraIntrinsics& k, float nearPlane, float farPlane) {
-  // With p_eye = (x, -y, -z) for p_C = (x, y, z), clip w = z_C, and NDC x = 2u/W - 1, NDC y = 1 - 2v/H
-  // (GL window rows count from the bottom; readback flips them so v counts from the top).
-  const double w = k.width, h = k.height;
-  Eigen::Matrix4f p = Eigen::Matrix4f::Zero();
-  p(0, 0) = float(2.0 * k.fx / w);
-  p(0, 2) = float(1.0 - 2.0 * k.cx / w);
-  p(1, 1) = float(2.0 * k.fy / h);
-  p(1, 2) = float(2.0 * k.cy / h - 1.0);
-  p(2, 2) = -(farPlane + nearPlane) / (farPlane - nearPlane);
-  p(2, 3) = -2.0f * farPlane * nearPlane / (farPlane - nearPlane);
-  p(3, 2) = -1.0f;
-  return p;
+  return screenViewFromCamera(k, Pose::Identity(), nearPlane, farPlane).projection.cast<float>();
 }
 
 Eigen::Matrix4f viewFromPose(const Pose& T_W_C) {
-  Eigen::Matrix4d s = Eigen::Matrix4d::Identity();
-  s(1, 1) = -1.0;
-  s(2, 2) = -1.0;
-  return (s * T_W_C.inverse(Eigen::Isometry).matrix()).cast<float>();
+  return screenViewFromCamera(CameraIntrinsics{}, T_W_C).view.cast<float>();
 }
 
 Eigen::Matrix4f lookAt(const Eigen::Vector3f& eye, const Eigen::Vector3f& target, const Eigen::Vector3f& up) {
