@@ -141,7 +141,7 @@ bool sameSafety(const SafetyConfig& a, const SafetyConfig& b) {
 }
 
 bool sameSim(const SimCellConfig& a, const SimCellConfig& b) {
-  return a.headMesh == b.headMesh && samePose(a.T_B_F, b.T_B_F) && a.portOffset == b.portOffset;
+  return a.headMesh == b.headMesh && samePose(a.T_B_H, b.T_B_H) && a.portOffset == b.portOffset;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -647,7 +647,7 @@ void readSim(Reader& rd, const toml::table& root, SimCellConfig& sim, const std:
   rd.checkKeys(*t, p, {"head_mesh", "head_pose", "port_offset"});
   if (rd.string(*t, p, "head_mesh", sim.headMesh) && sim.headMesh != "builtin" && !sim.headMesh.empty())
     sim.headMesh = resolvePath(sim.headMesh, baseDir);
-  rd.pose(*t, p, "head_pose", sim.T_B_F);
+  rd.pose(*t, p, "head_pose", sim.T_B_H);
   rd.integer(*t, p, "port_offset", sim.portOffset, 0, kMaxPortOffset);
 }
 
@@ -831,8 +831,8 @@ void validateImpl(const CellConfig& c, const Diagnostics& diag) {
   // simulated cell
   const SimCellConfig& sim = c.sim;
   if (sim.headMesh.empty()) ck.fail("sim.head_mesh", "must be \"builtin\" or a mesh file path, got \"\"");
-  ck.rotation("sim.head_pose.rotation", sim.T_B_F.linear());
-  const Eigen::Vector3d head = sim.T_B_F.translation();
+  ck.rotation("sim.head_pose.rotation", sim.T_B_H.linear());
+  const Eigen::Vector3d head = sim.T_B_H.translation();
   if (!head.allFinite()) ck.fail("sim.head_pose.translation_m", "must be finite");
   if (head.norm() < 0.2 || head.norm() > 1.0)
     ck.fail("sim.head_pose.translation_m",
@@ -1004,9 +1004,9 @@ std::string toToml(const CellConfig& c) {
   o << "\n[sim]  # the simulated cell\n"
     << "head_mesh = " << tomlString(sim.headMesh) << "  # \"builtin\" or a mesh file\n"
     << "port_offset = " << sim.portOffset << "  # added to the robot ports by the simulator, [0, 30000]\n"
-    << "\n[sim.head_pose]  # T_B_F: the face frame F in the robot base frame B\n"
-    << "translation_m = " << tomlVector(sim.T_B_F.translation()) << "\n"
-    << "rotation = " << tomlMatrix(sim.T_B_F.linear()) << "\n";
+    << "\n[sim.head_pose]  # T_B_H: the head (its mesh frame H) in the robot base frame B\n"
+    << "translation_m = " << tomlVector(sim.T_B_H.translation()) << "\n"
+    << "rotation = " << tomlMatrix(sim.T_B_H.linear()) << "\n";
   return o.str();
 }
 

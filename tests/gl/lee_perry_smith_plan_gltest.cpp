@@ -56,9 +56,9 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
   auto face = landmarker->detectPrimary(image);
   ASSERT_TRUE(face) << face.error().message;
 
-  // The cloud, seated at T_B_F, and the frontal view in B.
+  // The cloud, seated at T_B_H, and the frontal view in B.
   const CellConfig config = defaultCellConfig();
-  const Pose& T_B_H = config.sim.T_B_F;
+  const Pose& T_B_H = config.sim.T_B_H;
   MeshSamplingParams sp;
   sp.density = 1.2e6;
   auto cloud = sampleMesh(*mesh, sp);

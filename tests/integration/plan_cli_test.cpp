@@ -135,13 +135,13 @@ TEST(PlanCli, SPathPlansCarryThePapersPathAsWaypoints) {
 TEST(PlanCli, AFlatPatchIsOneCustomRegion) {
   std::filesystem::create_directories(kOut);
   // The paper's 47 x 47 mm patch, held where the cell seats the face, facing the robot.
-  const Pose T_B_F = defaultCellConfig().sim.T_B_F;
+  const Pose T_B_H = defaultCellConfig().sim.T_B_H;
   Cloud patch;
   patch.hasNormals = true;
   for (SurfacePoint p : test::flatPatch(0.047, 0.00025).points) {
-    const Eigen::Vector3d x = T_B_F * Eigen::Vector3d(p.x.x() - 0.0235, p.x.y() - 0.0235, 0.1);
+    const Eigen::Vector3d x = T_B_H * Eigen::Vector3d(p.x.x() - 0.0235, p.x.y() - 0.0235, 0.1);
     p.x = x.cast<float>();
-    p.n = (T_B_F.linear() * Eigen::Vector3d::UnitZ()).cast<float>();
+    p.n = (T_B_H.linear() * Eigen::Vector3d::UnitZ()).cast<float>();
     patch.points.push_back(p);
   }
   ASSERT_TRUE(writeCloud(kOut + "/patch.ply", patch));

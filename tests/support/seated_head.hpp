@@ -1,5 +1,5 @@
 #pragma once
-// The built-in head as the simulated cell seats it (T_B_F), sampled uniformly from its mesh, with the
+// The built-in head as the simulated cell seats it (T_B_H), sampled uniformly from its mesh, with the
 // frontal view 0.4 m in front of the face and its ground-truth landmarks projected into that view.
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -32,7 +32,7 @@ inline SeatedHead makeSeatedHead(double density = kSeatedHeadDensity) {
   sp.density = density;
   auto cloud = sampleMesh(*mesh, sp);
   if (!cloud) throw std::runtime_error(cloud.error().message);
-  const Pose& T_B_H = config.sim.T_B_F;
+  const Pose& T_B_H = config.sim.T_B_H;
   for (SurfacePoint p : cloud->points) {
     p.x = (T_B_H * p.x.cast<double>()).cast<float>();
     p.n = (T_B_H.linear() * p.n.cast<double>()).cast<float>();

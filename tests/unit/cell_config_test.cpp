@@ -62,7 +62,7 @@ TEST(CellConfig, NonDefaultRoundTrip) {
   d.camera.intrinsics.fx = 575.123456789;
   d.laser.trigger = LaserTrigger{LaserTrigger::Kind::RobotDigitalOutput, 3};
   d.laser.defaults.pulseEnergy = 0.35;
-  d.sim.T_B_F = makePose(rotZ(0.2) * d.sim.T_B_F.linear(), {0.55, 0.1, 0.25});
+  d.sim.T_B_H = makePose(rotZ(0.2) * d.sim.T_B_H.linear(), {0.55, 0.1, 0.25});
   d.sim.portOffset = 100;
   ASSERT_TRUE(validate(d).has_value()) << validate(d).error().message;
   const auto c = parseCellConfig(toToml(d));

@@ -45,9 +45,9 @@ TEST(CellLayout, ScanViewpointsAroundTheFaceAreReachable) {
         std::string why;
         bool reachable = false;
         for (double roll : {0.0, 15.0, -15.0, 30.0, -30.0}) {
-          const Pose T_F_C =
+          const Pose T_H_C =
               lookingAtFace(yaw * kDeg, pitch * kDeg, distance) * makePose(rotZ(roll * kDeg), Eigen::Vector3d::Zero());
-          const Pose T_B_E = c.sim.T_B_F * T_F_C * c.endEffector.T_E_C.inverse();
+          const Pose T_B_E = c.sim.T_B_H * T_H_C * c.endEffector.T_E_C.inverse();
           auto q = findReachable(T_B_E, home());
           if (q) {
             reachable = true;
@@ -69,7 +69,7 @@ TEST(CellLayout, ScanViewpointsAroundTheFaceAreReachable) {
 TEST(CellLayout, FrontalViewpointAtTheCamerasMinimumRangeNeedsNoRoll) {
   const CellConfig c = defaultCellConfig();
   for (double distance : {c.camera.depthMin, 0.4, 0.45}) {
-    const Pose T_B_E = c.sim.T_B_F * lookingAtFace(0, 0, distance) * c.endEffector.T_E_C.inverse();
+    const Pose T_B_E = c.sim.T_B_H * lookingAtFace(0, 0, distance) * c.endEffector.T_E_C.inverse();
     auto q = checkReachable(T_B_E, home());
     EXPECT_TRUE(q) << distance << " m: " << q.error().message;
   }
@@ -83,9 +83,9 @@ TEST(CellLayout, LaserPosesOverTheFaceAreReachable) {
     for (double y = -0.10; y <= 0.0601; y += 0.04) {
       for (double tilt : {-40.0, 0.0, 40.0}) {
         for (double nod : {-30.0, 0.0, 30.0}) {
-          Pose T_F_L = lookingAtFace(tilt * kDeg, nod * kDeg, 0.0);
-          T_F_L.translation() = Eigen::Vector3d(x, y, 0.0);
-          const Pose T_B_E = c.sim.T_B_F * T_F_L * c.endEffector.T_E_L.inverse();
+          Pose T_H_L = lookingAtFace(tilt * kDeg, nod * kDeg, 0.0);
+          T_H_L.translation() = Eigen::Vector3d(x, y, 0.0);
+          const Pose T_B_E = c.sim.T_B_H * T_H_L * c.endEffector.T_E_L.inverse();
           auto q = checkReachable(T_B_E, home());
           EXPECT_TRUE(q) << "focal point (" << x << ", " << y << ") m tilt " << tilt << " nod " << nod << ": "
                          << q.error().message;

@@ -61,7 +61,7 @@ void dumpPlan(const SeatedHead& h, const ShotPlan& plan, const std::string& file
     for (const PlannedShot& s : r.shots) centres.push_back(s.position);
   }
   const PointIndex index(centres);
-  const Pose T_H_B = defaultCellConfig().sim.T_B_F.inverse();
+  const Pose T_H_B = defaultCellConfig().sim.T_B_H.inverse();
   for (std::size_t k = 0; k < h.points.size(); ++k) {
     SurfacePoint p = h.points[k];
     p.c = h.labels[k] == FaceRegion::None ? Rgb{120, 120, 120} : Rgb{200, 200, 200};

@@ -102,7 +102,7 @@ Expected<std::unique_ptr<SimCell>> SimCell::start(const SimCellParams& params) {
   if (!mesh) return tl::unexpected(mesh.error());
   transformMesh(*mesh, params.headScale, Eigen::Matrix3d::Identity(), params.headOffset);
   impl->head = std::move(*mesh);
-  impl->headMotion.setInitialPose(cfg.sim.T_B_F);
+  impl->headMotion.setInitialPose(cfg.sim.T_B_H);
   impl->headMotion.setDrift(params.headDrift);
 
   SimRobotParams robotParams;

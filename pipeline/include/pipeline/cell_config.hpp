@@ -133,11 +133,12 @@ struct SafetyConfig {
 
 struct SimCellConfig {
   std::string headMesh = "builtin";  ///< "builtin" or a mesh file (glTF/GLB, OBJ, PLY)
-  /// Head (face frame F) in the robot base B: a seated patient 0.7 m in front of the base (+x), face
-  /// centre 0.3 m above the base plane, facing the robot (F: x patient's left, y up, z out of the face).
+  /// Head (its mesh frame H) in the robot base B: a seated patient 0.7 m in front of the base (+x), face
+  /// centre 0.3 m above the base plane, facing the robot (H: x patient's left, y up, z out of the face; the
+  /// face frame F that the scan estimates from the eyes, face_pose.hpp, has x to the right eye and z into it).
   /// At 0.7 m the UR5 reaches every laser pose over the face and the scan viewpoints 0.35-0.45 m from it
   /// (nearer the base, the camera's flange would have to enter the cylinder around the base axis).
-  Pose T_B_F = makePose((Eigen::Matrix3d() << 0, 0, -1, -1, 0, 0, 0, 1, 0).finished(), {0.7, 0.0, 0.3});
+  Pose T_B_H = makePose((Eigen::Matrix3d() << 0, 0, -1, -1, 0, 0, 0, 1, 0).finished(), {0.7, 0.0, 0.3});
   /// Added to the four robot ports when the console runs or connects to the simulated cell, so that
   /// several simulated cells (e.g. parallel tests) can share one host. Ignored for a real robot.
   int portOffset = 0;
