@@ -25,6 +25,9 @@ laser_add_test(pipeline_core_test
 laser_add_test(mesh_test
   SOURCES unit/mesh_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
+laser_add_test(face_landmarks_test
+  SOURCES unit/face_landmarks_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(render_test
   SOURCES unit/render_camera_test.cpp unit/image_compare_test.cpp
   LIBS skinlaser::render LABELS unit)
