@@ -16,6 +16,7 @@ add_library(skinlaser_pipeline
   src/mesh_glb_write.cpp
   src/mesh_sampling.cpp
   src/face_landmarks.cpp
+  src/face_pose.cpp
   src/assets.cpp
   src/point_index.cpp
   src/coverage.cpp
@@ -28,6 +29,7 @@ add_library(skinlaser_pipeline
   src/json_geometry.cpp
   src/plan_json.cpp
   src/scan_frontal.cpp
+  src/scan_viewpoints.cpp
   src/screen_selection.cpp
   src/paper_spath.cpp
 )

@@ -25,8 +25,8 @@ laser_add_test(pipeline_core_test
 laser_add_test(mesh_test
   SOURCES unit/mesh_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
-laser_add_test(face_landmarks_test
-  SOURCES unit/face_landmarks_test.cpp
+laser_add_test(scan_steps_test
+  SOURCES unit/face_landmarks_test.cpp unit/face_pose_test.cpp unit/scan_viewpoints_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(render_test
   SOURCES unit/render_camera_test.cpp unit/image_compare_test.cpp

@@ -13,6 +13,9 @@
 
 namespace skinlaser {
 
+/// The 68 points of dlib's model in iBUG 300-W order (pixels).
+using Landmarks2d = std::array<Eigen::Vector2d, 68>;
+
 /// Debian's libdlib-data installs the model here. Its training data (iBUG 300-W) excludes
 /// commercial use: a product must be able to point this elsewhere (cell configuration).
 inline constexpr const char* kDefaultLandmarkModel = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
@@ -33,7 +36,7 @@ struct FaceBox {
 struct FaceDetection {
   FaceBox box;
   double score = 0;  ///< detector confidence
-  std::array<Eigen::Vector2d, 68> landmarks;
+  Landmarks2d landmarks;
 };
 
 struct PrimaryFace {

@@ -17,6 +17,7 @@
 #include "pipeline/camera_intrinsics.hpp"
 #include "pipeline/cloud.hpp"
 #include "pipeline/error.hpp"
+#include "pipeline/face_landmarks.hpp"
 #include "pipeline/transform.hpp"
 
 namespace skinlaser {
@@ -48,8 +49,6 @@ struct FaceRegionOutline {
 };
 /// The table, in kFaceRegions order. A point on a shared edge belongs to the first region listed.
 const std::array<FaceRegionOutline, 7>& faceRegionTable();
-
-using Landmarks2d = std::array<Eigen::Vector2d, 68>;
 
 struct FaceRegionParams {
   /// Forehead band height as a fraction of the nasion (27) to chin (8) distance.
