@@ -7,6 +7,7 @@
 
 #include "golden.hpp"
 #include "pipeline/face_landmarks.hpp"
+#include "pipeline/face_pose.hpp"
 #include "pipeline/mesh.hpp"
 #include "render/camera.hpp"
 #include "render/drawables.hpp"
@@ -20,6 +21,7 @@ namespace {
 
 struct Rendered {
   Image8 image;
+  Image16 depth;  ///< mm, as the camera gives it
   CameraIntrinsics K;
   Pose T_H_C;
 };
@@ -44,6 +46,9 @@ Rendered renderFrontal(const TriangleMesh& mesh, double distance, double yawDeg 
   EXPECT_TRUE(drawable->draw(view).has_value());
   auto rgba = target->readColor();
   EXPECT_TRUE(rgba.has_value());
+  auto depth = target->readDepth(0.05f, 3.0f);
+  EXPECT_TRUE(depth.has_value());
+  r.depth = render::toMillimetres(*depth);
   r.image = Image8(rgba->width, rgba->height, 3);
   for (std::size_t i = 0, n = std::size_t(rgba->width) * rgba->height; i < n; ++i) {
     for (int c = 0; c < 3; ++c) r.image.data[i * 3 + c] = rgba->data[i * 4 + c];
@@ -161,4 +166,32 @@ TEST_F(BuiltinHead, SnapshotsMatchGoldens) {
   auto points = render::renderSnapshot(cloudRequest);
   ASSERT_TRUE(points.has_value());
   test::expectMatchesGolden(*points, "builtin_head_cloud_front.png", 96, 0.8);
+}
+
+TEST_F(BuiltinHead, FacePoseFromTheRgbdViewIsThePapersFrameOfItsEyes) {
+  // Eyes from dlib's landmarks and the rendered depth (mm) against the paper's frame of the mesh's own eye
+  // landmarks (the mean of the six 3D points around each eye).
+  auto landmarker = FaceLandmarker::create();
+  ASSERT_TRUE(landmarker.has_value());
+  for (const double yaw : {0.0, 20.0}) {
+    const Rendered r = renderFrontal(*s_mesh, 0.45, yaw);
+    auto face = landmarker->detectPrimary(r.image);
+    ASSERT_TRUE(face) << face.error().message;
+    auto pose = estimateFacePose(face->face.landmarks, r.depth, r.K);
+    ASSERT_TRUE(pose) << pose.error().message;
+    const Pose T_C_H = r.T_H_C.inverse();
+    Eigen::Vector3d er = Eigen::Vector3d::Zero(), el = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 6; ++i) {
+      er += T_C_H * s_landmarks[36 + i] / 6;
+      el += T_C_H * s_landmarks[42 + i] / 6;
+    }
+    auto truth = facePoseFromEyes(er, el);
+    ASSERT_TRUE(truth);
+    const double position = (pose->T_C_F.translation() - truth->translation()).norm();
+    const double angle = Eigen::AngleAxisd(pose->T_C_F.linear().transpose() * truth->linear()).angle() * 180 / M_PI;
+    std::printf("yaw %.0f: face origin %.2f mm, axes %.2f deg from the mesh's eyes; eyes %.1f mm apart\n", yaw,
+                position * 1e3, angle, (pose->rightEye - pose->leftEye).norm() * 1e3);
+    EXPECT_LT(position, 0.0025) << yaw;
+    EXPECT_LT(angle, 1.5) << yaw;
+  }
 }
