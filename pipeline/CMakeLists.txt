@@ -24,6 +24,8 @@ add_library(skinlaser_pipeline
   src/tool_pose.cpp
   src/face_regions.cpp
   src/region_raster.cpp
+  src/registration_colored.cpp
+  src/registration_point_to_plane.cpp
   src/rgbd_cloud.cpp
   src/surface_lattice.cpp
   src/shot_layout.cpp
@@ -39,8 +41,8 @@ add_library(skinlaser::pipeline ALIAS skinlaser_pipeline)
 target_include_directories(skinlaser_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skinlaser_pipeline
   PUBLIC Eigen3::Eigen tl::expected skinlaser::options
-  PRIVATE ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_FEATURES_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_COMMON_LIBRARIES} ${OpenCV_LIBS} assimp::assimp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX dlib::dlib liblzf::liblzf PkgConfig::TOMLPP)
+  PRIVATE ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_FEATURES_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_REGISTRATION_LIBRARIES} ${PCL_COMMON_LIBRARIES} ${OpenCV_LIBS} assimp::assimp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX dlib::dlib liblzf::liblzf PkgConfig::TOMLPP)
 set_source_files_properties(src/assets.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKINLASER_BUILD_ASSET_DIR=\"${SKINLASER_ASSET_DIR}\";SKINLASER_INSTALL_ASSET_DIR=\"${CMAKE_INSTALL_PREFIX}/share/skinlaser\"")
-# PCL headers only in src/point_index.cpp and src/cloud_filters.cpp (and the registration steps).
+# PCL headers only in src/point_index.cpp, src/cloud_filters.cpp and src/registration_point_to_plane.cpp.
 target_include_directories(skinlaser_pipeline SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -27,7 +27,7 @@ laser_add_test(mesh_test
   LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(scan_steps_test
   SOURCES unit/face_landmarks_test.cpp unit/face_pose_test.cpp unit/scan_viewpoints_test.cpp
-          unit/reconstruction_steps_test.cpp
+          unit/reconstruction_steps_test.cpp unit/registration_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(render_test
   SOURCES unit/render_camera_test.cpp unit/image_compare_test.cpp
