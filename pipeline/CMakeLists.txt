@@ -23,6 +23,7 @@ add_library(skinlaser_pipeline
   src/coverage.cpp
   src/tool_pose.cpp
   src/face_regions.cpp
+  src/reconstruction.cpp
   src/region_raster.cpp
   src/registration_colored.cpp
   src/registration_point_to_plane.cpp

@@ -43,6 +43,10 @@ if(LASER_BUILD_GL_TESTS)
   laser_add_test(lee_perry_smith_plan_gltest
     SOURCES gl/lee_perry_smith_plan_gltest.cpp
     LIBS skinlaser::render skinlaser::pipeline LABELS gl)
+  laser_add_test(reconstruction_gltest
+    SOURCES gl/reconstruction_gltest.cpp
+    LIBS skinlaser::simcell skinlaser::render skinlaser::pipeline LABELS gl)
+  add_dependencies(reconstruction_gltest skinlaser_assets)
   laser_add_test(sim_camera_gltest
     SOURCES gl/sim_camera_gltest.cpp
     LIBS skinlaser::simcell skinlaser::render skinlaser::pipeline LABELS gl)

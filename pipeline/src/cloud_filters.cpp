@@ -9,8 +9,11 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <string>
+
+#include "pipeline/point_index.hpp"
 
 namespace skinlaser {
 
@@ -157,6 +160,46 @@ Expected<Cloud> voxelDownsample(const Cloud& cloud, double leaf) {
     }
   }
   return fromPcl(out, cloud, cloud.hasNormals);
+}
+
+Expected<Cloud> projectToLocalPlanes(const Cloud& samples, const Cloud& support, double radius) {
+  if (!(radius > 0)) return makeError(ErrorCode::InvalidArgument, "plane projection: the radius must be > 0");
+  std::vector<Eigen::Vector3d> supportX;
+  for (const SurfacePoint& p : support.points) {
+    if (p.x.allFinite()) supportX.push_back(p.x.cast<double>());
+  }
+  Cloud out;
+  out.hasColors = samples.hasColors;
+  out.hasNormals = true;
+  for (const SurfacePoint& p : samples.points) {
+    if (p.x.allFinite()) out.points.push_back(p);
+  }
+  if (supportX.empty() || out.points.empty()) {
+    return makeError(ErrorCode::Degenerate, "plane projection: no finite sample or support point");
+  }
+  out.width = static_cast<std::uint32_t>(out.points.size());
+  const PointIndex index(supportX);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(out.points.size()); ++si) {
+    SurfacePoint& p = out.points[static_cast<std::size_t>(si)];
+    const Eigen::Vector3d x = p.x.cast<double>();
+    const auto near = index.withinRadius(x, radius);
+    if (near.size() < 6) continue;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const Neighbor& nb : near) c += supportX[nb.index];
+    c /= double(near.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const Neighbor& nb : near) {
+      const Eigen::Vector3d d = supportX[nb.index] - c;
+      cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    Eigen::Vector3d m = eig.eigenvectors().col(0);
+    if (p.n.allFinite() && m.dot(p.n.cast<double>()) < 0) m = -m;
+    p.x = (x + m * m.dot(c - x)).cast<float>();
+    p.n = m.cast<float>();
+  }
+  return out;
 }
 
 }  // namespace skinlaser

@@ -86,24 +86,25 @@ Expected<RegistrationResult> pointToPlaneIcp(const Cloud& source, const Cloud& t
   icp.align(aligned, initial.matrix());
   Pose T;
   T.matrix() = icp.getFinalTransformation();
-  if (!T.matrix().allFinite()) return makeError(ErrorCode::Degenerate, "point-to-plane ICP: the solution is not finite");
+  if (!T.matrix().allFinite())
+    return makeError(ErrorCode::Degenerate, "point-to-plane ICP: the solution is not finite");
   RegistrationResult out = evaluateRegistration(srcPoints, targetIndex, T, params.maxCorrespondence);
   out.iterations = icp.nr_iterations_;
   return out;
 }
 
-Expected<void> checkRegistration(const RegistrationResult& result, const Pose& initial,
+Expected<void> checkRegistration(const RegistrationResult& result, const Pose& initial, const Eigen::Vector3d& pivot,
                                  const RegistrationGuard& guard) {
   const Pose correction = result.T * initial.inverse();
-  const double t = correction.translation().norm();
+  const double t = (correction * pivot - pivot).norm();
   const double a = Eigen::AngleAxisd(correction.linear()).angle();
   if (t > guard.maxTranslation || a > guard.maxRotation) {
-    return makeError(ErrorCode::Degenerate, "registration moved the view " + std::to_string(t * 1e3) + " mm and " +
-                                                std::to_string(a * 180 / 3.14159265358979323846) +
-                                                " deg from the robot's pose (bounds " +
-                                                std::to_string(guard.maxTranslation * 1e3) + " mm, " +
-                                                std::to_string(guard.maxRotation * 180 / 3.14159265358979323846) +
-                                                " deg): diverged, the robot's pose is kept");
+    return makeError(ErrorCode::Degenerate,
+                     "registration moved the view " + std::to_string(t * 1e3) + " mm (at its centre) and " +
+                         std::to_string(a * 180 / 3.14159265358979323846) + " deg from the robot's pose (bounds " +
+                         std::to_string(guard.maxTranslation * 1e3) + " mm, " +
+                         std::to_string(guard.maxRotation * 180 / 3.14159265358979323846) +
+                         " deg): diverged, the robot's pose is kept");
   }
   if (result.fitness < guard.minFitness) {
     return makeError(ErrorCode::Degenerate, "registration overlap too small (fitness " +

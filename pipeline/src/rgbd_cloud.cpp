@@ -24,14 +24,18 @@ PixelRect clip(PixelRect r, int width, int height) {
 
 }  // namespace
 
-Expected<PixelRect> faceCrop(const FaceBox& box, int width, int height, double margin) {
+Expected<PixelRect> faceCrop(const FaceBox& box, int width, int height, const FaceCropMargins& margins) {
+  const bool marginsOk = std::isfinite(margins.sides) && std::isfinite(margins.top) && std::isfinite(margins.bottom) &&
+                         margins.sides >= 0 && margins.top >= 0 && margins.bottom >= 0;
   if (!std::isfinite(box.left) || !std::isfinite(box.top) || !std::isfinite(box.right) || !std::isfinite(box.bottom) ||
-      !std::isfinite(margin) || margin < 0 || box.right < box.left || box.bottom < box.top) {
-    return makeError(ErrorCode::InvalidArgument, "face crop: the face box or the margin is not valid");
+      !marginsOk || box.right < box.left || box.bottom < box.top) {
+    return makeError(ErrorCode::InvalidArgument, "face crop: the face box or the margins are not valid");
   }
-  const double mx = margin * (box.width() + 1), my = margin * (box.height() + 1);
-  PixelRect r{static_cast<int>(std::floor(box.left - mx)), static_cast<int>(std::floor(box.top - my)),
-              static_cast<int>(std::ceil(box.right + mx)), static_cast<int>(std::ceil(box.bottom + my))};
+  const double w = box.width() + 1, h = box.height() + 1;
+  PixelRect r{static_cast<int>(std::floor(box.left - margins.sides * w)),
+              static_cast<int>(std::floor(box.top - margins.top * h)),
+              static_cast<int>(std::ceil(box.right + margins.sides * w)),
+              static_cast<int>(std::ceil(box.bottom + margins.bottom * h))};
   r = clip(r, width, height);
   if (r.empty()) return makeError(ErrorCode::NotFound, "face crop: the face box lies off the image");
   return r;

@@ -40,19 +40,19 @@ Cloud sphereCap(double R, double capAngle, int n, std::uint32_t seed) {
 }  // namespace
 
 TEST(FaceCrop, TheBoxGrownByTheMarginAndClippedToTheImage) {
-  auto r = faceCrop(FaceBox{100, 50, 199, 149}, 640, 480, 0.2);
+  auto r = faceCrop(FaceBox{100, 100, 199, 199}, 640, 480, {0.2, 0.6, 0.2});
   ASSERT_TRUE(r);
   EXPECT_EQ(r->left, 80);
-  EXPECT_EQ(r->top, 30);
+  EXPECT_EQ(r->top, 40);
   EXPECT_EQ(r->right, 219);
-  EXPECT_EQ(r->bottom, 169);
-  auto edge = faceCrop(FaceBox{600, 400, 699, 499}, 640, 480, 0.2);
+  EXPECT_EQ(r->bottom, 219);
+  auto edge = faceCrop(FaceBox{600, 400, 699, 499}, 640, 480);
   ASSERT_TRUE(edge);
   EXPECT_EQ(edge->right, 639);
   EXPECT_EQ(edge->bottom, 479);
-  EXPECT_FALSE(faceCrop(FaceBox{700, 500, 800, 600}, 640, 480, 0.2));
-  EXPECT_FALSE(faceCrop(FaceBox{std::nan(""), 0, 10, 10}, 640, 480, 0.2));
-  EXPECT_FALSE(faceCrop(FaceBox{0, 0, 10, 10}, 640, 480, -1));
+  EXPECT_FALSE(faceCrop(FaceBox{700, 500, 800, 600}, 640, 480));
+  EXPECT_FALSE(faceCrop(FaceBox{std::nan(""), 0, 10, 10}, 640, 480));
+  EXPECT_FALSE(faceCrop(FaceBox{0, 0, 10, 10}, 640, 480, {-1, 0.6, 0.2}));
 }
 
 TEST(RgbdToCloud, EveryValidPixelBackProjectedIntoTheBaseFrame) {
@@ -198,4 +198,47 @@ TEST(CloudFilters, TheRealKinectCloudGoesThroughCropNormalsAndOutlierRemoval) {
     EXPECT_NEAR(p.n.norm(), 1.0f, 1e-3f);
     EXPECT_GT(p.n.dot(-p.x.normalized()), -0.05f);  // towards the sensor (or grazing)
   }
+}
+
+TEST(CloudFilters, VoxelPointsProjectedOntoTheLocalPlaneLoseTheNoise) {
+  // A plane at z = 0 sampled every 0.7 mm (a camera pixel at 0.4 m) with 0.6 mm of depth noise: the 2 mm
+  // voxel centroids keep much of it (the noise straddles voxel boundaries), the plane through all the points
+  // around each removes most of the rest.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.0006);
+  Cloud raw;
+  raw.hasColors = true;
+  for (int i = 0; i < 60; ++i) {
+    for (int j = 0; j < 60; ++j) {
+      SurfacePoint p;
+      p.x = Eigen::Vector3f(0.0007f * i, 0.0007f * j, float(noise(rng)));
+      p.n = Eigen::Vector3f::UnitZ();
+      raw.points.push_back(p);
+    }
+  }
+  raw.width = static_cast<std::uint32_t>(raw.points.size());
+  raw.hasNormals = true;
+  auto rms = [](const Cloud& c, double margin) {
+    double s = 0;
+    std::size_t n = 0;
+    for (const SurfacePoint& p : c.points) {
+      if (p.x.x() < margin || p.x.y() < margin || p.x.x() > 0.0413 - margin || p.x.y() > 0.0413 - margin) continue;
+      s += double(p.x.z()) * p.x.z();
+      ++n;
+    }
+    return std::sqrt(s / double(n));
+  };
+  auto voxels = voxelDownsample(raw, 0.002);
+  ASSERT_TRUE(voxels);
+  auto projected = projectToLocalPlanes(*voxels, raw, 0.002);
+  ASSERT_TRUE(projected) << projected.error().message;
+  const double before = rms(*voxels, 0.003), after = rms(*projected, 0.003);
+  std::cout << "noisy plane: voxel centroids " << before * 1e3 << " mm RMS, projected " << after * 1e3 << " mm\n";
+  EXPECT_LT(after, 0.5 * before);
+  EXPECT_LT(after, 0.00025);
+  std::size_t upright = 0;
+  for (const SurfacePoint& p : projected->points) upright += p.n.z() > 0.9f ? 1 : 0;
+  EXPECT_GT(double(upright), 0.9 * double(projected->size()));  // the plane's normal (noisy at the edges)
+  EXPECT_FALSE(projectToLocalPlanes(*voxels, Cloud{}, 0.002));
+  EXPECT_FALSE(projectToLocalPlanes(*voxels, raw, 0));
 }

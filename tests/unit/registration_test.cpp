@@ -83,7 +83,7 @@ TEST(Registration, ColoredIcpRecoversWhatGeometryCannotSee) {
   EXPECT_LT(ec.millimetres, 0.3);
   EXPECT_LT(ec.degrees, 0.2);
   EXPECT_GT(colored->fitness, 0.9);
-  EXPECT_TRUE(checkRegistration(*colored, initial, {}));
+  EXPECT_TRUE(checkRegistration(*colored, initial, Eigen::Vector3d(0, 0, 0.08), {}));
 }
 
 TEST(Registration, BadInputsAndADivergedResultAreRefused) {
@@ -103,12 +103,18 @@ TEST(Registration, BadInputsAndADivergedResultAreRefused) {
   EXPECT_FALSE(coloredIcp(cap(20000, 5), target, far));
   // A correction beyond the guard is refused with the numbers.
   RegistrationResult moved;
-  moved.T = makePose(Eigen::Matrix3d::Identity(), {0.03, 0, 0});
+  moved.T = makePose(Eigen::Matrix3d::Identity(), {0.05, 0, 0});
   moved.fitness = 0.9;
-  auto guard = checkRegistration(moved, Pose::Identity(), {});
+  auto guard = checkRegistration(moved, Pose::Identity(), Eigen::Vector3d(0, 0, 0.08), {});
   ASSERT_FALSE(guard);
-  EXPECT_NE(guard.error().message.find("30.0"), std::string::npos) << guard.error().message;
+  EXPECT_NE(guard.error().message.find("50.0"), std::string::npos) << guard.error().message;
+  // 2 degrees about an axis 0.7 m away moves the view's centre 24 mm: within the guard.
+  moved.T = makePose(Eigen::AngleAxisd(2 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix(), Eigen::Vector3d::Zero());
+  EXPECT_TRUE(checkRegistration(moved, Pose::Identity(), Eigen::Vector3d(0.7, 0, 0), {}));
+  moved.T =
+      makePose(Eigen::AngleAxisd(10 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix(), Eigen::Vector3d::Zero());
+  EXPECT_FALSE(checkRegistration(moved, Pose::Identity(), Eigen::Vector3d::Zero(), {}));
   moved.T = Pose::Identity();
   moved.fitness = 0.1;
-  EXPECT_FALSE(checkRegistration(moved, Pose::Identity(), {}));
+  EXPECT_FALSE(checkRegistration(moved, Pose::Identity(), Eigen::Vector3d::Zero(), {}));
 }

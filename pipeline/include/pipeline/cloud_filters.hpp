@@ -33,4 +33,12 @@ Expected<Cloud> removeOutliers(const Cloud& cloud, const OutlierParams& params =
 /// the mean colour. Errors: no finite point, leaf <= 0 or so small that the grid would overflow.
 Expected<Cloud> voxelDownsample(const Cloud& cloud, double leaf = 0.002);
 
+/// Each sample moved onto the least-squares plane of the `support` points within `radius` of it, along
+/// that plane's normal, which becomes its normal (turned to the side of the sample's own normal). A voxel
+/// grid's centroids of a noisy surface are biased where the surface crosses a voxel boundary (the noise is
+/// cut in two); the plane through every point around removes that and averages the noise over all views.
+/// Samples with fewer than 6 support points around keep their position. Errors: no finite sample or
+/// support point, radius <= 0.
+Expected<Cloud> projectToLocalPlanes(const Cloud& samples, const Cloud& support, double radius = 0.002);
+
 }  // namespace skinlaser

@@ -62,15 +62,18 @@ struct ColoredIcpParams {
 Expected<RegistrationResult> coloredIcp(const Cloud& source, const Cloud& target, const Pose& initial,
                                         const ColoredIcpParams& params = {});
 
-/// How far a registration may move a view from where the robot says it was.
+/// How far a registration may move a view from where the robot says it was. A camera pose 5 mm and 3 deg
+/// off moves the face 0.4 m away by about 25 mm: the bounds leave room for that, not for a wrong minimum.
 struct RegistrationGuard {
-  double maxTranslation = 0.015;  ///< m
-  double maxRotation = 0.14;      ///< rad (8 deg)
+  double maxTranslation = 0.04;  ///< m, at the view's centroid
+  double maxRotation = 0.14;     ///< rad (8 deg)
   double minFitness = 0.3;
 };
 
-/// The correction T * initial^-1 within the guard and the fitness high enough; otherwise an error saying
-/// which bound failed (the caller keeps the robot's pose and reports it).
-Expected<void> checkRegistration(const RegistrationResult& result, const Pose& initial, const RegistrationGuard& guard);
+/// The correction T * initial^-1 moves `pivot` (the view's centroid, in the target's frame) within the
+/// guard, turns within it, and the fitness is high enough; otherwise an error saying which bound failed
+/// (the caller keeps the robot's pose and reports it).
+Expected<void> checkRegistration(const RegistrationResult& result, const Pose& initial, const Eigen::Vector3d& pivot,
+                                 const RegistrationGuard& guard);
 
 }  // namespace skinlaser

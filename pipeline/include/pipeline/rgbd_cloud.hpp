@@ -19,9 +19,18 @@ struct PixelRect {
   int height() const { return bottom - top + 1; }
 };
 
-/// The face box grown by `margin` times its size on every side, clipped to a width x height image.
-/// Errors: a box that is not finite, or nothing of it left on the image.
-Expected<PixelRect> faceCrop(const FaceBox& box, int width, int height, double margin = 0.2);
+/// How far the crop reaches past dlib's face box (which spans brows to chin), as fractions of its size: up
+/// far enough for the forehead band the segmentation treats (0.45 of the nasion-chin distance above the
+/// brows), a margin elsewhere.
+struct FaceCropMargins {
+  double sides = 0.25;
+  double top = 0.6;
+  double bottom = 0.25;
+};
+
+/// The face box grown by the margins, clipped to a width x height image. Errors: a box or margin that is
+/// not finite or negative, or nothing of it left on the image.
+Expected<PixelRect> faceCrop(const FaceBox& box, int width, int height, const FaceCropMargins& margins = {});
 
 struct RgbdCloudParams {
   double minDepth = 0.15;  ///< m: nearer depths are invalid (the sensor's minimum range)

@@ -1,0 +1,210 @@
+// The scan's compute chain on the simulated camera (the Astra-like sensor model on): the built-in head
+// seated in the cell, a frontal RGB-D view, dlib's landmarks and the face pose (eqs. 1-2), seven viewpoints
+// around it (section III-A), each rendered, its face cropped and turned into a cloud in B with a robot
+// pose that is off by 5 mm and 3 degrees (as a bad hand-eye calibration or a robot's error would make
+// it), then registered and fused. Measured: how well the registration undoes the injected errors, the RMS
+// distance of the fused face to the mesh, the largest hole in the face. The fused cloud is written to
+// test-output (reconstruction_builtin_head.ply, and a snapshot PNG).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cstdio>
+#include <random>
+
+#include "pipeline/assets.hpp"
+#include "pipeline/cell_config.hpp"
+#include "pipeline/cloud_io.hpp"
+#include "pipeline/face_pose.hpp"
+#include "pipeline/face_regions.hpp"
+#include "pipeline/mesh.hpp"
+#include "pipeline/point_index.hpp"
+#include "pipeline/reconstruction.hpp"
+#include "pipeline/rgbd_cloud.hpp"
+#include "pipeline/scan_viewpoints.hpp"
+#include "render/render_context.hpp"
+#include "render/snapshot.hpp"
+#include "sim/sim_camera_renderer.hpp"
+
+using namespace skinlaser;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+struct Capture {
+  Image8 color;
+  Image16 depth;
+  Pose T_B_C_true, T_B_C_robot;
+};
+
+}  // namespace
+
+TEST(Reconstruction, BuiltinHeadFromSevenSimulatedViewsWithRobotPoseErrors) {
+  auto context = render::createHeadlessContext();
+  ASSERT_TRUE(context.has_value()) << context.error().message;
+  auto mesh = loadMesh(builtinHeadPath());
+  ASSERT_TRUE(mesh) << mesh.error().message;
+  const CellConfig config = defaultCellConfig();
+  const Pose T_B_H = config.sim.T_B_H;
+  sim::SimCameraParams cam;  // Astra Mini S-like: 640x480, f 570 px, depth noise 4e-3 z^2
+  // A diffusely lit room: the skin's colour does not change with the camera's viewpoint (the renderer's
+  // headlight shading would, and colored ICP assumes it does not).
+  cam.ambient = 1.0f;
+  auto renderer = sim::SimCameraRenderer::create(*mesh, cam);
+  ASSERT_TRUE(renderer) << renderer.error().message;
+  auto landmarker = FaceLandmarker::create();
+  ASSERT_TRUE(landmarker) << landmarker.error().message;
+  const CameraIntrinsics& K = cam.intrinsics;
+
+  // The face found from a first view in front of the head, 0.45 m away.
+  const Pose T_B_C0 =
+      T_B_H * makePose(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), Eigen::Vector3d(0, 0, 0.45));
+  auto first = renderer->render(T_B_C0, T_B_H, 7);
+  ASSERT_TRUE(first) << first.error().message;
+  auto face0 = landmarker->detectPrimary(first->color);
+  ASSERT_TRUE(face0) << face0.error().message;
+  auto pose = estimateFacePose(face0->face.landmarks, first->depth, K);
+  ASSERT_TRUE(pose) << pose.error().message;
+  const Pose T_B_F = T_B_C0 * pose->T_C_F;
+
+  ViewpointParams vp;
+  vp.count = 7;
+  vp.angle = 20 * kDeg;
+  vp.distance = 0.40;
+  vp.T_E_C = config.endEffector.T_E_C;
+  vp.seed = {0, -1.57, 1.57, -1.57, -1.57, 0};
+  auto viewpoints = planViewpoints(T_B_F, vp);
+  ASSERT_TRUE(viewpoints) << viewpoints.error().message;
+  ASSERT_EQ(viewpoints->visit.size(), 7u);
+
+  std::mt19937 rng(11);
+  std::normal_distribution<double> gauss;
+  auto unit = [&] { return Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized(); };
+  std::vector<ViewCloud> views;
+  std::vector<Capture> captures;
+  Landmarks2d frontalLandmarks{};
+  for (std::size_t i = 0; i < viewpoints->visit.size(); ++i) {
+    const Pose T_B_C = viewpoints->visit[i].T_B_C;
+    auto images = renderer->render(T_B_C, T_B_H, 100 + i);
+    ASSERT_TRUE(images) << images.error().message;
+    auto face = landmarker->detectPrimary(images->color);
+    ASSERT_TRUE(face) << "view " << i << ": " << face.error().message;
+    if (i == 0) frontalLandmarks = face->face.landmarks;
+    auto crop = faceCrop(face->face.box, K.width, K.height);
+    ASSERT_TRUE(crop) << crop.error().message;
+    // The robot's idea of the camera: the frontal view right (it defines the frame), the others 5 mm and
+    // 3 degrees off.
+    Pose robot = T_B_C;
+    if (i > 0) {
+      robot = T_B_C * makePose(Eigen::AngleAxisd(3 * kDeg, unit()).toRotationMatrix(), 0.005 * unit());
+    }
+    auto cloud = rgbdToCloud(images->color, images->depth, K, robot, *crop);
+    ASSERT_TRUE(cloud) << cloud.error().message;
+    views.push_back({std::move(*cloud), robot.translation()});
+    captures.push_back({images->color, images->depth, T_B_C, robot});
+  }
+
+  auto result = reconstructFace(views);
+  ASSERT_TRUE(result) << result.error().message;
+
+  // Registration: each view's corrected pose against the truth, at the face (its origin) and in angle.
+  double worstMm = 0, worstDeg = 0;
+  for (std::size_t i = 1; i < views.size(); ++i) {
+    const ViewRegistration& r = result->views[i];
+    const Pose error = r.correction * captures[i].T_B_C_robot * captures[i].T_B_C_true.inverse();
+    const double mm = (error * T_B_F.translation() - T_B_F.translation()).norm() * 1e3;
+    const double deg = Eigen::AngleAxisd(error.linear()).angle() / kDeg;
+    const Pose injected = captures[i].T_B_C_robot * captures[i].T_B_C_true.inverse();
+    std::printf(
+        "view %zu (%s %+.0f deg): injected %.2f mm %.2f deg -> after registration %.3f mm %.3f deg; "
+        "colored fitness %.3f rmse %.3f mm %s\n",
+        i, toString(viewpoints->visit[i].kind), viewpoints->visit[i].angle / kDeg,
+        (injected * T_B_F.translation() - T_B_F.translation()).norm() * 1e3,
+        Eigen::AngleAxisd(injected.linear()).angle() / kDeg, mm, deg, r.colored.fitness, r.colored.rmse * 1e3,
+        r.kept.c_str());
+    EXPECT_TRUE(r.kept.empty()) << r.kept;
+    worstMm = std::max(worstMm, mm);
+    worstDeg = std::max(worstDeg, deg);
+  }
+  EXPECT_LT(worstMm, 0.3);
+  EXPECT_LT(worstDeg, 0.2);
+
+  // Accuracy: the fused face-region points against the mesh (densely sampled, point-to-plane distance to the
+  // nearest sample), and the largest hole (mesh face points farther than 2 mm from the fused cloud).
+  MeshSamplingParams dense;
+  dense.density = 2.5e7;  // one sample per 0.2 mm x 0.2 mm
+  auto truth = sampleMesh(*mesh, dense);
+  ASSERT_TRUE(truth);
+  std::vector<Eigen::Vector3d> truthX, truthN;
+  std::vector<SurfacePoint> truthInB;
+  for (SurfacePoint p : truth->points) {
+    p.x = (T_B_H * p.x.cast<double>()).cast<float>();
+    p.n = (T_B_H.linear() * p.n.cast<double>()).cast<float>();
+    truthX.push_back(p.x.cast<double>());
+    truthN.push_back(p.n.cast<double>());
+    truthInB.push_back(p);
+  }
+  FrontalView frontal;
+  frontal.intrinsics = K;
+  frontal.T_W_C = captures[0].T_B_C_true;
+  const Cloud& fused = result->cloud;
+  auto fusedRegions = segmentFace(fused.points, frontalLandmarks, frontal);
+  ASSERT_TRUE(fusedRegions) << fusedRegions.error().message;
+  const PointIndex truthIndex(truthX);
+  double sum2 = 0;
+  std::size_t n = 0;
+  std::vector<double> distances;
+  for (std::size_t i = 0; i < fused.size(); ++i) {
+    if (fusedRegions->labels[i] == FaceRegion::None) continue;
+    const Eigen::Vector3d x = fused.points[i].x.cast<double>();
+    const auto nn = truthIndex.nearest(x, 1);
+    const double d = (x - truthX[nn[0].index]).dot(truthN[nn[0].index]);
+    sum2 += d * d;
+    ++n;
+    distances.push_back(std::abs(d));
+  }
+  std::sort(distances.begin(), distances.end());
+  std::printf("distance to the mesh: median %.3f mm, 95th percentile %.3f mm, 99th %.3f mm, largest %.3f mm\n",
+              distances[distances.size() / 2] * 1e3, distances[distances.size() * 95 / 100] * 1e3,
+              distances[distances.size() * 99 / 100] * 1e3, distances.back() * 1e3);
+  const double rms = std::sqrt(sum2 / double(n));
+  // Holes: the mesh's face points (every 20th sample) and their distance to the fused cloud.
+  std::vector<SurfacePoint> probes;
+  for (std::size_t i = 0; i < truthInB.size(); i += 20) probes.push_back(truthInB[i]);
+  auto probeRegions = segmentFace(probes, frontalLandmarks, frontal);
+  ASSERT_TRUE(probeRegions);
+  std::vector<Eigen::Vector3d> fusedX;
+  for (const SurfacePoint& p : fused.points) fusedX.push_back(p.x.cast<double>());
+  const PointIndex fusedIndex(fusedX);
+  double hole = 0;
+  std::size_t faceProbes = 0;
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    if (probeRegions->labels[i] == FaceRegion::None) continue;
+    ++faceProbes;
+    const auto nn = fusedIndex.nearest(probes[i].x.cast<double>(), 1);
+    hole = std::max(hole, std::sqrt(nn[0].distance2));
+  }
+  std::printf(
+      "fused: %zu points (%zu in the face regions); RMS distance to the mesh %.3f mm; largest hole: a "
+      "face point %.2f mm from the cloud (%zu probes)\n",
+      fused.size(), n, rms * 1e3, hole * 1e3, faceProbes);
+  EXPECT_GT(n, 5000u);
+  EXPECT_LT(rms, 0.0005);
+  EXPECT_LT(hole, 0.002);  // no hole wider than 4 mm
+
+  EXPECT_TRUE(writeCloud(std::string(LASER_TEST_OUT) + "/reconstruction_builtin_head.ply", fused));
+  // The snapshot in the head's frame (y up, z out of the face), from the front.
+  Cloud inHead = fused;
+  for (SurfacePoint& p : inHead.points) {
+    p.x = (T_B_H.inverse() * p.x.cast<double>()).cast<float>();
+    p.n = (T_B_H.linear().transpose() * p.n.cast<double>()).cast<float>();
+  }
+  render::SnapshotRequest shot;
+  shot.cloud = &inHead;
+  shot.width = 800;
+  shot.height = 800;
+  auto image = render::renderSnapshot(**context, shot);
+  ASSERT_TRUE(image) << image.error().message;
+  EXPECT_TRUE(writePng(std::string(LASER_TEST_OUT) + "/reconstruction_builtin_head.png", *image));
+}
