@@ -6,31 +6,16 @@
 #include <cmath>
 #include <string>
 
+#include "pcl_convert.hpp"
 #include "registration_detail.hpp"
 
 namespace skinlaser {
 
 namespace {
 
-using PclPoint = pcl::PointNormal;
-using PclCloud = pcl::PointCloud<PclPoint>;
-
-PclCloud::Ptr toPcl(const Cloud& cloud) {
-  auto out = std::make_shared<PclCloud>();
-  for (const SurfacePoint& p : cloud.points) {
-    if (!p.x.allFinite()) continue;
-    PclPoint q;
-    q.x = p.x.x();
-    q.y = p.x.y();
-    q.z = p.x.z();
-    q.normal_x = p.n.x();
-    q.normal_y = p.n.y();
-    q.normal_z = p.n.z();
-    out->push_back(q);
-  }
-  out->is_dense = true;
-  return out;
-}
+using detail::PclCloud;
+using detail::PclPoint;
+using detail::toPcl;
 
 }  // namespace
 
