@@ -40,6 +40,8 @@ Expected<Reconstruction> reconstructFace(std::span<const ViewCloud> views, const
   fused.hasColors = support.hasColors = true;
   for (std::size_t i = 0; i < views.size(); ++i) {
     ViewRegistration& reg = out.views[i];
+    auto viewGrid = i == 0 ? frontalGrid : voxelDownsample(views[i].cloud, params.voxel);
+    if (!viewGrid) return tl::unexpected(viewGrid.error());
     if (i > 0) {
       Eigen::Vector3d centre = Eigen::Vector3d::Zero();
       std::size_t count = 0;
@@ -49,33 +51,30 @@ Expected<Reconstruction> reconstructFace(std::span<const ViewCloud> views, const
         ++count;
       }
       centre /= double(count);
-      auto grid = voxelDownsample(views[i].cloud, params.voxel);
-      auto geometric = grid ? pointToPlaneIcp(*grid, *target, Pose::Identity(), params.icp)
-                            : Expected<RegistrationResult>(tl::unexpected(grid.error()));
-      if (!geometric) {
-        reg.kept = "robot pose kept: " + geometric.error().message;
-      } else if (auto ok = checkRegistration(*geometric, Pose::Identity(), centre, params.guard); !ok) {
-        reg.geometric = *geometric;
-        reg.kept = "robot pose kept: point-to-plane " + ok.error().message;
-      } else {
-        reg.geometric = *geometric;
-        reg.correction = geometric->T;
-        auto colored = coloredIcp(views[i].cloud, views[0].cloud, geometric->T, params.colored);
-        if (!colored) {
-          reg.kept = "point-to-plane result kept: " + colored.error().message;
-        } else if (auto ok2 = checkRegistration(*colored, Pose::Identity(), centre, params.guard); !ok2) {
-          reg.colored = *colored;
-          reg.kept = "point-to-plane result kept: colored " + ok2.error().message;
-        } else {
-          reg.colored = *colored;
-          reg.correction = colored->T;
+      // A stage's result becomes the correction if it ran and stays within the guard; otherwise the
+      // previous one is kept and the reason recorded.
+      auto accept = [&](const Expected<RegistrationResult>& r, RegistrationResult& stored, const char* keeping,
+                        const char* stage) {
+        if (!r) {
+          reg.kept = std::string(keeping) + ": " + r.error().message;
+          return false;
         }
+        stored = *r;
+        if (auto ok = checkRegistration(*r, Pose::Identity(), centre, params.guard); !ok) {
+          reg.kept = std::string(keeping) + ": " + stage + " " + ok.error().message;
+          return false;
+        }
+        reg.correction = r->T;
+        return true;
+      };
+      if (accept(pointToPlaneIcp(*viewGrid, *target, Pose::Identity(), params.icp), reg.geometric, "robot pose kept",
+                 "point-to-plane")) {
+        accept(coloredIcp(views[i].cloud, views[0].cloud, reg.correction, params.colored), reg.colored,
+               "point-to-plane result kept", "colored");
       }
     }
     // Normals per view, facing the camera that saw the surface (a camera on the other side of the head
     // would flip them), then carried with the points.
-    auto viewGrid = i == 0 ? frontalGrid : voxelDownsample(views[i].cloud, params.voxel);
-    if (!viewGrid) return tl::unexpected(viewGrid.error());
     const std::vector<Eigen::Vector3d> camera{views[i].camera};
     auto withNormals = estimateNormals(*viewGrid, camera, params.normals);
     if (!withNormals) return tl::unexpected(withNormals.error());
