@@ -1,4 +1,12 @@
-# The single executable `skinlaser` with its subcommands.
+# The worker layer (tasks that drive the devices and run the pipeline, never touching the UI) ...
+add_library(skinlaser_app STATIC
+  worker/scan_task.cpp
+)
+add_library(skinlaser::app ALIAS skinlaser_app)
+target_include_directories(skinlaser_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(skinlaser_app PUBLIC skinlaser::pipeline skinlaser::devices PRIVATE nlohmann_json::nlohmann_json)
+
+# ... and the single executable `skinlaser` with its subcommands.
 add_executable(skinlaser
   main.cpp
   cmd_snapshot.cpp
@@ -7,8 +15,10 @@ add_executable(skinlaser
   cmd_sim.cpp
   cmd_segment.cpp
   cmd_plan.cpp
+  cmd_scan.cpp
+  cmd_reconstruct.cpp
 )
-target_link_libraries(skinlaser PRIVATE skinlaser::pipeline skinlaser::devices skinlaser::render skinlaser::simcell CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(skinlaser PRIVATE skinlaser::app skinlaser::pipeline skinlaser::devices skinlaser::render skinlaser::simcell CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(skinlaser PRIVATE
   SKINLASER_VERSION="${PROJECT_VERSION}")
 add_dependencies(skinlaser skinlaser_assets)

@@ -10,5 +10,7 @@ void registerDemoCommand(CLI::App& app);
 void registerSimCommand(CLI::App& app);
 void registerSegmentCommand(CLI::App& app);
 void registerPlanCommand(CLI::App& app);
+void registerScanCommand(CLI::App& app);
+void registerReconstructCommand(CLI::App& app);
 
 }  // namespace skinlaser::app

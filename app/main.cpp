@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   skinlaser::app::registerSimCommand(app);
   skinlaser::app::registerSegmentCommand(app);
   skinlaser::app::registerPlanCommand(app);
+  skinlaser::app::registerScanCommand(app);
+  skinlaser::app::registerReconstructCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -112,6 +112,17 @@ if(LASER_BUILD_BENCHMARKS)
   target_compile_definitions(sim_camera_bench PRIVATE LASER_TEST_DATA="${LASER_TEST_DATA}")
   add_dependencies(sim_camera_bench skinlaser_assets)
 endif()
+if(LASER_BUILD_BENCHMARKS AND LASER_BUILD_GL_TESTS)
+  # Our ICP against Open3D 0.16's (Debian python3-open3d, only importable by /usr/bin/python3) on rendered views.
+  add_executable(registration_bench bench/registration_bench.cpp)
+  target_link_libraries(registration_bench PRIVATE skinlaser::simcell skinlaser::render skinlaser::pipeline
+    nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX skinlaser::options)
+  target_compile_definitions(registration_bench PRIVATE
+    LASER_BENCH_OUT="${LASER_TEST_OUT}/registration_bench"
+    LASER_OPEN3D_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/bench/open3d_registration.py"
+    LASER_PEER_PYTHON="/usr/bin/python3")
+  add_dependencies(registration_bench skinlaser_assets)
+endif()
 laser_add_test(ur_primary_dashboard_test
   SOURCES integration/ur_primary_dashboard_test.cpp integration/script_stream_test.cpp
   LIBS skinlaser::simcell LABELS integration)
@@ -119,6 +130,10 @@ laser_add_test(ur_robot_sim_test
   SOURCES integration/ur_robot_sim_test.cpp
   LIBS skinlaser::devices nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(ur_robot_sim_test skinlaser)
+laser_add_test(scan_cli_test
+  SOURCES integration/scan_cli_test.cpp
+  LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration)
+add_dependencies(scan_cli_test skinlaser skinlaser_assets)
 laser_add_test(thread_per_client_server_test
   SOURCES unit/thread_per_client_server_test.cpp
   LIBS skinlaser::simcell LABELS unit)

@@ -140,6 +140,11 @@ bool sameSafety(const SafetyConfig& a, const SafetyConfig& b) {
          a.maxTofAge == b.maxTofAge && a.maxRobotStateAge == b.maxRobotStateAge;
 }
 
+bool sameScan(const ScanConfig& a, const ScanConfig& b) {
+  return a.startJoints == b.startJoints && a.viewpoints == b.viewpoints && a.angle == b.angle &&
+         a.distance == b.distance && a.jointSpeed == b.jointSpeed && a.jointAcceleration == b.jointAcceleration;
+}
+
 bool sameSim(const SimCellConfig& a, const SimCellConfig& b) {
   return a.headMesh == b.headMesh && samePose(a.T_B_H, b.T_B_H) && a.portOffset == b.portOffset;
 }
@@ -421,6 +426,22 @@ class Reader {
     return v;
   }
 
+  template <std::size_t N>
+  void numbers(const toml::table& t, const std::string& prefix, std::string_view name, std::array<double, N>& out) {
+    const std::string key = join(prefix, name);
+    const toml::node* node = find(t, key, name);
+    if (!node) return;
+    const auto* array = node->as_array();
+    if (!array || array->size() != N)
+      m_diag.fail(key, "expected an array of " + std::to_string(N) + " numbers, got " +
+                           (array ? std::to_string(array->size()) + " elements" : typeName(node->type())));
+    for (std::size_t i = 0; i < N; ++i) {
+      const std::string elementKey = indexed(key, i);
+      m_diag.remember(elementKey, (*array)[i].source());
+      out[i] = numberOf((*array)[i], elementKey);
+    }
+  }
+
   void vector(const toml::table& t, const std::string& prefix, std::string_view name, Eigen::Vector3d& out) {
     const std::string key = join(prefix, name);
     if (const toml::node* node = find(t, key, name)) out = vectorOf(*node, key);
@@ -640,6 +661,21 @@ void readSafety(Reader& rd, const toml::table& root, SafetyConfig& safety) {
   }
 }
 
+void readScan(Reader& rd, const toml::table& root, ScanConfig& scan) {
+  const toml::table* t = rd.table(root, "", "scan");
+  if (!t) return;
+  const std::string p = "scan";
+  rd.checkKeys(
+      *t, p,
+      {"start_joints_rad", "viewpoints", "angle_rad", "distance_m", "joint_speed_rad_s", "joint_acceleration_rad_s2"});
+  rd.numbers(*t, p, "start_joints_rad", scan.startJoints);
+  rd.integer(*t, p, "viewpoints", scan.viewpoints, 1, 9);
+  rd.number(*t, p, "angle_rad", scan.angle);
+  rd.number(*t, p, "distance_m", scan.distance);
+  rd.number(*t, p, "joint_speed_rad_s", scan.jointSpeed);
+  rd.number(*t, p, "joint_acceleration_rad_s2", scan.jointAcceleration);
+}
+
 void readSim(Reader& rd, const toml::table& root, SimCellConfig& sim, const std::filesystem::path& baseDir) {
   const toml::table* t = rd.table(root, "", "sim");
   if (!t) return;
@@ -828,6 +864,18 @@ void validateImpl(const CellConfig& c, const Diagnostics& diag) {
                      interval(s.operationMin, s.operationMax, false, false) + " m: the laser could never fire");
   }
 
+  // scan
+  const ScanConfig& scan = c.scan;
+  for (std::size_t i = 0; i < scan.startJoints.size(); ++i)
+    ck.range("scan.start_joints_rad[" + std::to_string(i) + "]", scan.startJoints[i], -2 * std::numbers::pi,
+             2 * std::numbers::pi, false, false, "rad (the UR5's joint range)");
+  ck.intRange("scan.viewpoints", scan.viewpoints, 1, 9);
+  ck.range("scan.angle_rad", scan.angle, 0.0, std::numbers::pi / 4, true, false, "rad (45 degrees)");
+  ck.range("scan.distance_m", scan.distance, cam.depthMin, cam.depthMax, false, false,
+           "m (the camera's depth range, camera.depth_min_m .. depth_max_m)");
+  ck.positive("scan.joint_speed_rad_s", scan.jointSpeed, std::numbers::pi, "rad/s");
+  ck.positive("scan.joint_acceleration_rad_s2", scan.jointAcceleration, 15.0, "rad/s^2");
+
   // simulated cell
   const SimCellConfig& sim = c.sim;
   if (sim.headMesh.empty()) ck.fail("sim.head_mesh", "must be \"builtin\" or a mesh file path, got \"\"");
@@ -851,7 +899,7 @@ void validateImpl(const CellConfig& c, const Diagnostics& diag) {
 bool operator==(const CellConfig& a, const CellConfig& b) {
   return sameRobot(a.robot, b.robot) && sameEndEffector(a.endEffector, b.endEffector) &&
          sameCamera(a.camera, b.camera) && sameLaser(a.laser, b.laser) && sameSafety(a.safety, b.safety) &&
-         sameSim(a.sim, b.sim);
+         sameScan(a.scan, b.scan) && sameSim(a.sim, b.sim);
 }
 
 Expected<void> validate(const CellConfig& config) {
@@ -878,7 +926,7 @@ Expected<CellConfig> parseCellConfig(std::string_view tomlText, const std::strin
   Reader rd(diag);
   CellConfig config = defaultCellConfig();
   try {
-    rd.checkKeys(root, "", {"version", "robot", "end_effector", "camera", "laser", "safety", "sim"});
+    rd.checkKeys(root, "", {"version", "robot", "end_effector", "camera", "laser", "safety", "scan", "sim"});
     int version = 1;
     rd.integer(root, "", "version", version, INT_MIN, INT_MAX);
     if (version != 1)
@@ -888,6 +936,7 @@ Expected<CellConfig> parseCellConfig(std::string_view tomlText, const std::strin
     readCamera(rd, root, config.camera, baseDir);
     readLaser(rd, root, config.laser);
     readSafety(rd, root, config.safety);
+    readScan(rd, root, config.scan);
     readSim(rd, root, config.sim, baseDir);
     validateImpl(config, diag);
   } catch (const ConfigError& e) {
@@ -999,6 +1048,17 @@ std::string toToml(const CellConfig& c) {
     << "camera_s = " << f(s.maxCameraAge) << "\n"
     << "tof_s = " << f(s.maxTofAge) << "\n"
     << "robot_state_s = " << f(s.maxRobotStateAge) << "\n";
+
+  const ScanConfig& scan = c.scan;
+  std::string joints = "[";
+  for (std::size_t i = 0; i < scan.startJoints.size(); ++i) joints += (i ? ", " : "") + tomlFloat(scan.startJoints[i]);
+  o << "\n[scan]  # the viewpoints around the face (paper section III-A)\n"
+    << "start_joints_rad = " << joints << "]  # where the camera sees the face from the front\n"
+    << "viewpoints = " << scan.viewpoints << "  # N_v, the frontal one included, [1, 9]\n"
+    << "angle_rad = " << f(scan.angle) << "  # phi, " << degrees(scan.angle) << " degrees, at most 45\n"
+    << "distance_m = " << f(scan.distance) << "  # d_min, camera to face, inside the depth range\n"
+    << "joint_speed_rad_s = " << f(scan.jointSpeed) << "\n"
+    << "joint_acceleration_rad_s2 = " << f(scan.jointAcceleration) << "\n";
 
   const SimCellConfig& sim = c.sim;
   o << "\n[sim]  # the simulated cell\n"

@@ -14,6 +14,7 @@ const char* toString(ErrorCode code) {
     case ErrorCode::Unsupported: return "unsupported";
     case ErrorCode::Timeout: return "timeout";
     case ErrorCode::DeviceFault: return "device fault";
+    case ErrorCode::Cancelled: return "cancelled";
   }
   return "error";
 }

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <random>
 
+#include "face_accuracy.hpp"
 #include "pipeline/assets.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/cloud_io.hpp"
@@ -130,68 +131,17 @@ TEST(Reconstruction, BuiltinHeadFromSevenSimulatedViewsWithRobotPoseErrors) {
   EXPECT_LT(worstMm, 0.3);
   EXPECT_LT(worstDeg, 0.2);
 
-  // Accuracy: the fused face-region points against the mesh (densely sampled, point-to-plane distance to the
-  // nearest sample), and the largest hole (mesh face points farther than 2 mm from the fused cloud).
-  MeshSamplingParams dense;
-  dense.density = 2.5e7;  // one sample per 0.2 mm x 0.2 mm
-  auto truth = sampleMesh(*mesh, dense);
-  ASSERT_TRUE(truth);
-  std::vector<Eigen::Vector3d> truthX, truthN;
-  std::vector<SurfacePoint> truthInB;
-  for (SurfacePoint p : truth->points) {
-    p.x = (T_B_H * p.x.cast<double>()).cast<float>();
-    p.n = (T_B_H.linear() * p.n.cast<double>()).cast<float>();
-    truthX.push_back(p.x.cast<double>());
-    truthN.push_back(p.n.cast<double>());
-    truthInB.push_back(p);
-  }
+  // Accuracy: the fused face-region points against the mesh, and the largest hole in the face.
   FrontalView frontal;
   frontal.intrinsics = K;
   frontal.T_W_C = captures[0].T_B_C_true;
   const Cloud& fused = result->cloud;
-  auto fusedRegions = segmentFace(fused.points, frontalLandmarks, frontal);
-  ASSERT_TRUE(fusedRegions) << fusedRegions.error().message;
-  const PointIndex truthIndex(truthX);
-  double sum2 = 0;
-  std::size_t n = 0;
-  std::vector<double> distances;
-  for (std::size_t i = 0; i < fused.size(); ++i) {
-    if (fusedRegions->labels[i] == FaceRegion::None) continue;
-    const Eigen::Vector3d x = fused.points[i].x.cast<double>();
-    const auto nn = truthIndex.nearest(x, 1);
-    const double d = (x - truthX[nn[0].index]).dot(truthN[nn[0].index]);
-    sum2 += d * d;
-    ++n;
-    distances.push_back(std::abs(d));
-  }
-  std::sort(distances.begin(), distances.end());
-  std::printf("distance to the mesh: median %.3f mm, 95th percentile %.3f mm, 99th %.3f mm, largest %.3f mm\n",
-              distances[distances.size() / 2] * 1e3, distances[distances.size() * 95 / 100] * 1e3,
-              distances[distances.size() * 99 / 100] * 1e3, distances.back() * 1e3);
-  const double rms = std::sqrt(sum2 / double(n));
-  // Holes: the mesh's face points (every 20th sample) and their distance to the fused cloud.
-  std::vector<SurfacePoint> probes;
-  for (std::size_t i = 0; i < truthInB.size(); i += 20) probes.push_back(truthInB[i]);
-  auto probeRegions = segmentFace(probes, frontalLandmarks, frontal);
-  ASSERT_TRUE(probeRegions);
-  std::vector<Eigen::Vector3d> fusedX;
-  for (const SurfacePoint& p : fused.points) fusedX.push_back(p.x.cast<double>());
-  const PointIndex fusedIndex(fusedX);
-  double hole = 0;
-  std::size_t faceProbes = 0;
-  for (std::size_t i = 0; i < probes.size(); ++i) {
-    if (probeRegions->labels[i] == FaceRegion::None) continue;
-    ++faceProbes;
-    const auto nn = fusedIndex.nearest(probes[i].x.cast<double>(), 1);
-    hole = std::max(hole, std::sqrt(nn[0].distance2));
-  }
-  std::printf(
-      "fused: %zu points (%zu in the face regions); RMS distance to the mesh %.3f mm; largest hole: a "
-      "face point %.2f mm from the cloud (%zu probes)\n",
-      fused.size(), n, rms * 1e3, hole * 1e3, faceProbes);
-  EXPECT_GT(n, 5000u);
-  EXPECT_LT(rms, 0.0005);
-  EXPECT_LT(hole, 0.002);  // no hole wider than 4 mm
+  const test::FaceAccuracy accuracy = test::faceAccuracy(fused, *mesh, T_B_H, frontalLandmarks, frontal);
+  ASSERT_TRUE(accuracy.ok);
+  test::printFaceAccuracy("fused", fused, accuracy);
+  EXPECT_GT(accuracy.facePoints, 5000u);
+  EXPECT_LT(accuracy.rms, 0.0005);
+  EXPECT_LT(accuracy.hole, 0.002);  // no hole wider than 4 mm
 
   EXPECT_TRUE(writeCloud(std::string(LASER_TEST_OUT) + "/reconstruction_builtin_head.ply", fused));
   // The snapshot in the head's frame (y up, z out of the face), from the front.

@@ -146,6 +146,9 @@ Expected<std::unique_ptr<SimCell>> SimCell::start(const SimCellParams& params) {
   camParams.camera.intrinsics = cfg.camera.intrinsics;
   camParams.camera.depth.minDepth = cfg.camera.depthMin;
   camParams.camera.depth.maxDepth = cfg.camera.depthMax;
+  // The treatment room is lit diffusely (a ring light over the chair): the skin's colour does not change
+  // with the camera's viewpoint, as colored ICP assumes (the renderer's headlight shading would change it).
+  camParams.camera.ambient = 1.0f;
   camParams.T_E_C = cfg.endEffector.T_E_C;
   camParams.frameRate = cfg.camera.frameRate;
   camParams.host = host;

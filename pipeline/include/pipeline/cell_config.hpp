@@ -144,12 +144,25 @@ struct SimCellConfig {
   int portOffset = 0;
 };
 
+/// The scan (paper section III-A): where it starts and the viewpoints it plans around the face it finds.
+struct ScanConfig {
+  /// rad, the arm's joints where the camera sees the seated patient's face from the front (taught on the
+  /// pendant in a clinic). Default: the camera 0.42 m in front of the simulated cell's head.
+  std::array<double, 6> startJoints = {0.27746, -0.90184, 3.97222, -3.07038, -1.29333, 1.57080};
+  int viewpoints = 7;                              ///< N_v, the frontal one included, [1, 9]
+  double angle = 20.0 * std::numbers::pi / 180.0;  ///< rad, phi between viewpoints, (0, 45 deg]
+  double distance = 0.40;                          ///< m, d_min, the camera's distance from the face
+  double jointSpeed = 1.0;                         ///< rad/s of the moves between viewpoints
+  double jointAcceleration = 1.5;                  ///< rad/s^2
+};
+
 struct CellConfig {
   RobotConfig robot;
   EndEffectorConfig endEffector;
   CameraConfig camera;
   LaserConfig laser;
   SafetyConfig safety;
+  ScanConfig scan;
   SimCellConfig sim;
 };
 

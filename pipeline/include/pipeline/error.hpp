@@ -17,6 +17,7 @@ enum class ErrorCode {
   Unsupported,
   Timeout,          ///< a device did not answer or reach a state in time
   DeviceFault,      ///< a device refused a command or reports a fault (e.g. a protective stop)
+  Cancelled,        ///< the operator cancelled the task
 };
 
 struct Error {

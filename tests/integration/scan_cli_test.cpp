@@ -1,0 +1,135 @@
+// `skinlaser scan` against the simulated cell, as an operator runs it: `skinlaser sim` in its own process
+// (the built-in head seated in the cell), the scan driving its UR5 through the real driver (dashboard,
+// secondary, RTDE) and capturing through the camera's TCP client. Checked: the frames recorded, scan.json,
+// the camera poses the robot measured against the ones the simulator rendered, the fused cloud against the
+// head mesh (RMS, holes), and the chain after it (`reconstruct` on the recording, `segment`). Bad input:
+// an output folder that already holds a recording, no cell listening.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <string>
+
+#include "face_accuracy.hpp"
+#include "pipeline/assets.hpp"
+#include "pipeline/cell_config.hpp"
+#include "pipeline/cloud_io.hpp"
+#include "pipeline/json_geometry.hpp"
+#include "pipeline/mesh.hpp"
+#include "pipeline/scan_frontal.hpp"
+#include "run_cli.hpp"
+#include "sim_process.hpp"
+
+using namespace skinlaser;
+
+namespace {
+
+const std::string kOut = std::string(LASER_TEST_OUT) + "/scan_cli";
+
+nlohmann::json readJson(const std::filesystem::path& path) {
+  std::ifstream f(path);
+  return nlohmann::json::parse(f, nullptr, false);
+}
+
+std::string freshDir(const std::string& name) {
+  const std::string d = kOut + "/" + name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(kOut);
+  return d;
+}
+
+}  // namespace
+
+TEST(ScanCli, ScansTheSimulatedHeadAndReconstructsIt) {
+  test::SimProcess sim;
+  ASSERT_TRUE(sim.ready()) << sim.output();
+  const std::string dir = freshDir("builtin_head");
+  const auto r = test::runSkinlaser("scan --out " + dir + " --port-offset " + std::to_string(sim.portOffset()));
+  std::printf("%s", r.output.c_str());
+  ASSERT_EQ(r.status, 0) << r.output;
+  // A progress line per viewpoint, and the summary.
+  for (int i = 1; i <= 7; ++i)
+    EXPECT_NE(r.output.find("viewpoint " + std::to_string(i) + "/7"), std::string::npos) << "viewpoint " << i;
+  EXPECT_NE(r.output.find("scan done: 7 views"), std::string::npos);
+
+  // The recording: seven frames, each with the camera pose the robot measured.
+  for (std::size_t i = 0; i < 7; ++i)
+    EXPECT_TRUE(std::filesystem::exists(dir + "/frames/frame_00000" + std::to_string(i) + ".json")) << i;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/frames/frame_000007.json"));
+
+  // scan.json: the viewpoints, and the robot's camera pose against the pose the simulator rendered from.
+  const nlohmann::json scan = readJson(dir + "/scan.json");
+  ASSERT_TRUE(scan.is_object());
+  ASSERT_EQ(scan["viewpoints"].size(), 7u);
+  EXPECT_EQ(scan["viewpoints"][0]["kind"], "frontal");
+  for (const auto& v : scan["viewpoints"]) {
+    auto robot = poseFromJson(v["T_B_C"]);
+    auto rendered = poseFromJson(v["T_B_C_reported_by_camera"]);
+    auto planned = poseFromJson(v["T_B_C_planned"]);
+    ASSERT_TRUE(robot && rendered && planned);
+    EXPECT_LT((robot->translation() - rendered->translation()).norm(), 1e-4);
+    EXPECT_LT(Eigen::AngleAxisd(robot->linear().transpose() * rendered->linear()).angle(), 1e-3);
+    // The arm reached the viewpoint (the controller stops within its position tolerance).
+    EXPECT_LT((robot->translation() - planned->translation()).norm(), 1e-3);
+    EXPECT_TRUE(v["face_detected"].get<bool>());
+    EXPECT_GT(v["points"].get<int>(), 20000);
+    EXPECT_EQ(v["registration"]["kept"], "");
+  }
+  auto frontal = readScanFrontal(dir);
+  ASSERT_TRUE(frontal) << frontal.error().message;
+
+  // The fused cloud against the head mesh where the simulator seated it.
+  auto cloud = readCloud(dir + "/cloud.ply");
+  ASSERT_TRUE(cloud) << cloud.error().message;
+  EXPECT_TRUE(cloud->hasNormals && cloud->hasColors);
+  auto mesh = loadMesh(builtinHeadPath());
+  ASSERT_TRUE(mesh) << mesh.error().message;
+  FrontalView view;
+  view.intrinsics = frontal->intrinsics;
+  view.T_W_C = frontal->T_B_C;
+  const test::FaceAccuracy accuracy =
+      test::faceAccuracy(*cloud, *mesh, defaultCellConfig().sim.T_B_H, frontal->landmarks, view);
+  ASSERT_TRUE(accuracy.ok);
+  test::printFaceAccuracy("scanned", *cloud, accuracy);
+  EXPECT_GT(accuracy.facePoints, 5000u);
+  EXPECT_LT(accuracy.rms, 0.0005);
+  EXPECT_LT(accuracy.hole, 0.002);  // no hole wider than 4 mm
+
+  // The recording reconstructs to the same cloud, and the scan folder segments.
+  const auto re = test::runSkinlaser("reconstruct --frames " + dir + "/frames --out " + dir + "/reconstructed.ply");
+  ASSERT_EQ(re.status, 0) << re.output;
+  auto again = readCloud(dir + "/reconstructed.ply");
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(again->size(), cloud->size());
+  const auto seg = test::runSkinlaser("segment --scan " + dir);
+  ASSERT_EQ(seg.status, 0) << seg.output;
+  const nlohmann::json regions = readJson(dir + "/regions.json");
+  ASSERT_EQ(regions["regions"].size(), 7u);
+  for (const auto& region : regions["regions"]) EXPECT_GT(region["points"].get<int>(), 100) << region["name"];
+
+  // A second scan into the same folder is refused before the robot moves: a recording is never mixed.
+  const auto twice = test::runSkinlaser("scan --out " + dir + " --port-offset " + std::to_string(sim.portOffset()));
+  EXPECT_NE(twice.status, 0);
+  EXPECT_NE(twice.output.find("already"), std::string::npos) << twice.output;
+  EXPECT_EQ(twice.output.find("moving"), std::string::npos) << twice.output;
+}
+
+TEST(ScanCli, SaysWhichDeviceItCannotReach) {
+  // No simulator listens at this offset.
+  const std::string dir = freshDir("no_cell");
+  const auto r = test::runSkinlaser("scan --out " + dir + " --port-offset 29000");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("scan: robot:"), std::string::npos) << r.output;
+}
+
+TEST(ScanCli, ReconstructRefusesAFolderWithoutFrames) {
+  const std::string dir = freshDir("empty_frames");
+  std::filesystem::create_directories(dir);
+  const auto r = test::runSkinlaser("reconstruct --frames " + dir + " --out " + dir + "/cloud.ply");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find(dir), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/cloud.ply"));
+}
