@@ -6,6 +6,7 @@ set -euo pipefail
 BUILD_PKGS=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev        # linear algebra, poses
+  libnanoflann-dev     # k-d tree for nearest-neighbour queries (header-only)
   libpcl-dev           # k-d trees, filters, features, registration (only VTK-free modules are linked)
   libopencv-dev        # image I/O, image processing
   libassimp-dev        # mesh import (glTF/GLB, OBJ, PLY)

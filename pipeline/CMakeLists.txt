@@ -46,5 +46,5 @@ target_link_libraries(skinlaser_pipeline
   PRIVATE ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_FEATURES_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_REGISTRATION_LIBRARIES} ${PCL_COMMON_LIBRARIES} ${OpenCV_LIBS} assimp::assimp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX dlib::dlib liblzf::liblzf PkgConfig::TOMLPP)
 set_source_files_properties(src/assets.cpp PROPERTIES COMPILE_DEFINITIONS
   "SKINLASER_BUILD_ASSET_DIR=\"${SKINLASER_ASSET_DIR}\";SKINLASER_INSTALL_ASSET_DIR=\"${CMAKE_INSTALL_PREFIX}/share/skinlaser\"")
-# PCL headers only in src/point_index.cpp, src/cloud_filters.cpp and src/registration_point_to_plane.cpp.
+# PCL headers only in src/cloud_filters.cpp and src/registration_point_to_plane.cpp.
 target_include_directories(skinlaser_pipeline SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -1,32 +1,48 @@
-// PointIndex on PCL's k-d tree (FLANN). Queries on a built tree only read it, so concurrent queries are
-// safe; each query uses its own result buffers.
+// PointIndex on nanoflann's k-d tree (header-only; Debian libnanoflann-dev). Queries on a built tree only
+// read it, so concurrent queries are safe; each query uses its own result buffers. (PCL's FLANN tree
+// opens an OpenMP parallel region for every single query, which costs more than the search itself when
+// queries come one at a time, as in ICP.)
 #include "pipeline/point_index.hpp"
 
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_types.h>
-
 #include <cmath>
+#include <nanoflann.hpp>
 
 namespace skinlaser {
 
+namespace {
+
+/// nanoflann's dataset adaptor over the finite points.
+struct PointSet {
+  std::vector<Eigen::Vector3d> points;
+  std::size_t kdtree_get_point_count() const { return points.size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t dim) const { return points[i][static_cast<Eigen::Index>(dim)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+using Tree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointSet>, PointSet, 3, std::uint32_t>;
+
+}  // namespace
+
 struct PointIndex::Impl {
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  PointSet set;
   std::vector<std::uint32_t> original;  ///< tree index -> caller's index (non-finite points left out)
-  bool empty = true;
+  std::unique_ptr<Tree> tree;
 };
 
 PointIndex::PointIndex(std::span<const Eigen::Vector3d> points) : m_impl(std::make_unique<Impl>()) {
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  cloud->reserve(points.size());
+  m_impl->set.points.reserve(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d& p = points[i];
-    if (!p.allFinite()) continue;
-    cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+    if (!points[i].allFinite()) continue;
+    m_impl->set.points.push_back(points[i]);
     m_impl->original.push_back(static_cast<std::uint32_t>(i));
   }
-  if (!cloud->empty()) {
-    m_impl->tree.setInputCloud(cloud);
-    m_impl->empty = false;
+  if (!m_impl->set.points.empty()) {
+    m_impl->tree = std::make_unique<Tree>(3, m_impl->set, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    m_impl->tree->buildIndex();
   }
 }
 
@@ -38,36 +54,36 @@ std::size_t PointIndex::size() const {
   return m_impl->original.size();
 }
 
-namespace {
-
-std::vector<Neighbor> collect(const std::vector<std::uint32_t>& original, const pcl::Indices& idx,
-                              const std::vector<float>& d2) {
+std::vector<Neighbor> PointIndex::withinRadius(const Eigen::Vector3d& query, double radius) const {
+  if (!m_impl->tree || !query.allFinite() || !(radius > 0)) return {};
+  std::vector<std::pair<std::uint32_t, double>> matches;
+  nanoflann::SearchParams params;
+  params.sorted = true;  // nearest first
+  m_impl->tree->radiusSearch(query.data(), radius * radius, matches, params);
   std::vector<Neighbor> out;
-  out.reserve(idx.size());
-  for (std::size_t i = 0; i < idx.size(); ++i) {
-    out.push_back({original[static_cast<std::size_t>(idx[i])], static_cast<double>(d2[i])});
-  }
+  out.reserve(matches.size());
+  for (const auto& [i, d2] : matches) out.push_back({m_impl->original[i], d2});
   return out;
 }
 
-}  // namespace
-
-std::vector<Neighbor> PointIndex::withinRadius(const Eigen::Vector3d& query, double radius) const {
-  if (m_impl->empty || !query.allFinite() || !(radius > 0)) return {};
-  pcl::Indices idx;
-  std::vector<float> d2;
-  const pcl::PointXYZ q(static_cast<float>(query.x()), static_cast<float>(query.y()), static_cast<float>(query.z()));
-  m_impl->tree.radiusSearch(q, radius, idx, d2);  // sorted nearest first (KdTreeFLANN's default)
-  return collect(m_impl->original, idx, d2);
+std::vector<Neighbor> PointIndex::nearest(const Eigen::Vector3d& query, std::size_t k) const {
+  if (!m_impl->tree || !query.allFinite() || k == 0) return {};
+  k = std::min(k, size());
+  std::vector<std::uint32_t> idx(k);
+  std::vector<double> d2(k);
+  const std::size_t found = m_impl->tree->knnSearch(query.data(), k, idx.data(), d2.data());
+  std::vector<Neighbor> out;
+  out.reserve(found);
+  for (std::size_t i = 0; i < found; ++i) out.push_back({m_impl->original[idx[i]], d2[i]});
+  return out;
 }
 
-std::vector<Neighbor> PointIndex::nearest(const Eigen::Vector3d& query, std::size_t k) const {
-  if (m_impl->empty || !query.allFinite() || k == 0) return {};
-  pcl::Indices idx;
-  std::vector<float> d2;
-  const pcl::PointXYZ q(static_cast<float>(query.x()), static_cast<float>(query.y()), static_cast<float>(query.z()));
-  m_impl->tree.nearestKSearch(q, static_cast<int>(std::min(k, size())), idx, d2);
-  return collect(m_impl->original, idx, d2);
+std::optional<Neighbor> PointIndex::nearestPoint(const Eigen::Vector3d& query) const {
+  if (!m_impl->tree || !query.allFinite()) return std::nullopt;
+  std::uint32_t idx = 0;
+  double d2 = 0;
+  if (m_impl->tree->knnSearch(query.data(), 1, &idx, &d2) != 1) return std::nullopt;
+  return Neighbor{m_impl->original[idx], d2};
 }
 
 }  // namespace skinlaser

@@ -22,12 +22,22 @@ double intensity(const Rgb& c) {
   return (double(c[0]) + c[1] + c[2]) / (3.0 * 255.0);
 }
 
-Expected<Level> prepare(const Cloud& cloud, double voxel, const std::vector<Eigen::Vector3d>& viewpoints) {
+/// A level's cloud: voxel-downsampled; the target also gets normals (from twice the voxel radius) for the
+/// geometric term and the colour gradients. The source needs neither.
+Expected<Level> prepare(const Cloud& cloud, double voxel, const std::vector<Eigen::Vector3d>* viewpoints) {
   auto down = voxelDownsample(cloud, voxel);
   if (!down) return tl::unexpected(down.error());
-  auto normals = estimateNormals(*down, viewpoints, {2 * voxel, 3});
-  if (!normals) return tl::unexpected(normals.error());
   Level l;
+  if (!viewpoints) {
+    for (const SurfacePoint& p : down->points) {
+      if (!p.x.allFinite()) continue;
+      l.x.push_back(p.x.cast<double>());
+      l.c.push_back(intensity(p.c));
+    }
+    return l;
+  }
+  auto normals = estimateNormals(*down, *viewpoints, {2 * voxel, 3});
+  if (!normals) return tl::unexpected(normals.error());
   for (const SurfacePoint& p : normals->points) {
     l.x.push_back(p.x.cast<double>());
     l.n.push_back(p.n.cast<double>().normalized());
@@ -100,42 +110,44 @@ Expected<RegistrationResult> coloredIcp(const Cloud& source, const Cloud& target
     const Eigen::Vector3d dir = mean.norm() > 1e-9 ? Eigen::Vector3d(mean.normalized()) : Eigen::Vector3d::UnitZ();
     return std::vector<Eigen::Vector3d>{centroid + 10.0 * dir};
   };
-  const std::vector<Eigen::Vector3d> sourceView = facing(source), targetView = facing(target);
+  const std::vector<Eigen::Vector3d> targetView = facing(target);
   Pose T = initial;
   RegistrationResult result;
   for (const ColoredIcpLevel& level : params.levels) {
     if (!(level.voxel > 0) || level.maxIterations < 1) {
       return makeError(ErrorCode::InvalidArgument, "colored ICP: a level's voxel or iterations are not positive");
     }
-    auto src = prepare(source, level.voxel, sourceView);
+    auto src = prepare(source, level.voxel, nullptr);
     if (!src) return tl::unexpected(src.error());
-    auto tgt = prepare(target, level.voxel, targetView);
+    auto tgt = prepare(target, level.voxel, &targetView);
     if (!tgt) return tl::unexpected(tgt.error());
     const double distance = 1.5 * level.voxel;
     const PointIndex index(tgt->x);
     fitGradients(*tgt, index, 2 * level.voxel, params.minGradientNeighbours);
-    RegistrationResult last = evaluateRegistration(src->x, index, T, distance);
-    if (last.correspondences < 10) {
-      return makeError(ErrorCode::Degenerate, "colored ICP: " + std::to_string(last.correspondences) +
-                                                  " correspondences at the " + std::to_string(level.voxel * 1e3) +
-                                                  " mm level (the views barely overlap)");
-    }
-    for (int it = 0; it < level.maxIterations; ++it) {
+    // One pass over the correspondences at T gives both the figures (fitness, rmse) and the normal
+    // equations of the next step, as Open3D's loop uses them.
+    struct Pass {
+      RegistrationResult figures;
       Eigen::Matrix<double, 6, 6> JTJ = Eigen::Matrix<double, 6, 6>::Zero();
       Eigen::Matrix<double, 6, 1> JTr = Eigen::Matrix<double, 6, 1>::Zero();
+    };
+    auto pass = [&](const Pose& at) {
+      Pass out;
+      double sum2 = 0;
       std::size_t used = 0;
 #pragma omp parallel
       {
         Eigen::Matrix<double, 6, 6> localJTJ = Eigen::Matrix<double, 6, 6>::Zero();
         Eigen::Matrix<double, 6, 1> localJTr = Eigen::Matrix<double, 6, 1>::Zero();
         std::size_t localUsed = 0;
+        double localSum2 = 0;
 #pragma omp for schedule(static)
         for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(src->x.size()); ++si) {
           const auto i = static_cast<std::size_t>(si);
-          const Eigen::Vector3d s = T * src->x[i];
-          const auto nn = index.nearest(s, 1);
-          if (nn.empty() || nn[0].distance2 > distance * distance) continue;
-          const std::size_t j = nn[0].index;
+          const Eigen::Vector3d s = at * src->x[i];
+          const auto nn = index.nearestPoint(s);
+          if (!nn || nn->distance2 > distance * distance) continue;
+          const std::size_t j = nn->index;
           const Eigen::Vector3d& p = tgt->x[j];
           const Eigen::Vector3d& np = tgt->n[j];
           Eigen::Matrix<double, 6, 1> J;
@@ -152,29 +164,45 @@ Expected<RegistrationResult> coloredIcp(const Cloud& source, const Cloud& target
             localJTJ += (1 - params.lambdaGeometric) * Jc * Jc.transpose();
             localJTr += (1 - params.lambdaGeometric) * Jc * rC;
           }
+          localSum2 += nn->distance2;
           ++localUsed;
         }
 #pragma omp critical
         {
-          JTJ += localJTJ;
-          JTr += localJTr;
+          out.JTJ += localJTJ;
+          out.JTr += localJTr;
           used += localUsed;
+          sum2 += localSum2;
         }
       }
-      if (used < 10) break;
-      const Eigen::Matrix<double, 6, 1> xi = JTJ.ldlt().solve(-JTr);
+      out.figures.T = at;
+      out.figures.correspondences = used;
+      out.figures.fitness = src->x.empty() ? 0.0 : double(used) / double(src->x.size());
+      out.figures.rmse = used ? std::sqrt(sum2 / double(used)) : 0.0;
+      return out;
+    };
+    Pass last = pass(T);
+    if (last.figures.correspondences < 10) {
+      return makeError(ErrorCode::Degenerate, "colored ICP: " + std::to_string(last.figures.correspondences) +
+                                                  " correspondences at the " + std::to_string(level.voxel * 1e3) +
+                                                  " mm level (the views barely overlap)");
+    }
+    for (int it = 0; it < level.maxIterations; ++it) {
+      const Eigen::Matrix<double, 6, 1> xi = last.JTJ.ldlt().solve(-last.JTr);
       if (!xi.allFinite()) break;
-      T = twistToPose(xi) * T;
-      const RegistrationResult now = evaluateRegistration(src->x, index, T, distance);
+      const Pose next = twistToPose(xi) * T;
+      Pass now = pass(next);
+      if (now.figures.correspondences < 10) break;
+      T = next;
       result.iterations += 1;
-      const bool converged =
-          std::abs(now.fitness - last.fitness) / std::max(now.fitness, 1e-12) < params.relativeFitness &&
-          std::abs(now.rmse - last.rmse) / std::max(now.rmse, 1e-12) < params.relativeRmse;
-      last = now;
+      // Open3D's rule: the change of fitness and of rmse (not relative, despite the names).
+      const bool converged = std::abs(now.figures.fitness - last.figures.fitness) < params.relativeFitness &&
+                             std::abs(now.figures.rmse - last.figures.rmse) < params.relativeRmse;
+      last = std::move(now);
       if (converged) break;
     }
     const int iterations = result.iterations;
-    result = last;
+    result = last.figures;
     result.iterations = iterations;
   }
   result.T = T;

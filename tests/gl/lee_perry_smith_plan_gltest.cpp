@@ -77,7 +77,8 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
 
   // Every region non-empty and where it belongs: forehead above the nose above the upper lip, the
   // patient's left cheek on the head's +x side (the image's right), jaws below the cheeks.
-  std::array<Eigen::Vector3d, 9> centre{};
+  std::array<Eigen::Vector3d, 9> centre;
+  centre.fill(Eigen::Vector3d::Zero());  // Eigen's default constructor leaves a vector uninitialised
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto r = static_cast<std::size_t>(segmented->labels[i]);
     if (r != 0) centre[r] += (T_B_H.inverse() * points[i].x.cast<double>()) / double(segmented->counts[r]);

@@ -16,9 +16,11 @@ namespace skinlaser::test {
 struct FaceAccuracy {
   std::size_t facePoints = 0;                                 ///< cloud points in the face regions
   double rms = 0, median = 0, p95 = 0, p99 = 0, largest = 0;  ///< m, distances to the mesh
-  double hole = 0;         ///< m, the face's mesh point farthest from the cloud (a hole's radius)
-  std::size_t probes = 0;  ///< mesh face points the hole was judged on
-  bool ok = false;         ///< false: the segmentation or the sampling failed
+  double hole = 0;                           ///< m, the face's mesh point farthest from the cloud (a hole's radius)
+  std::size_t probes = 0;                    ///< mesh face points the hole was judged on
+  FaceRegion holeRegion = FaceRegion::None;  ///< where the largest hole is
+  Eigen::Vector3d holeAt = Eigen::Vector3d::Zero();  ///< that face point, in B
+  bool ok = false;                                   ///< false: the segmentation or the sampling failed
 };
 
 inline FaceAccuracy faceAccuracy(const Cloud& cloud, const TriangleMesh& mesh, const Pose& T_B_H,
@@ -58,19 +60,29 @@ inline FaceAccuracy faceAccuracy(const Cloud& cloud, const TriangleMesh& mesh, c
   a.p95 = distances[distances.size() * 95 / 100];
   a.p99 = distances[distances.size() * 99 / 100];
   a.largest = distances.back();
-  // Holes: every 20th mesh sample in the face regions and its distance to the cloud.
+  // Holes: every 20th mesh sample in the face regions and its distance to the cloud. The regions of all
+  // samples, so that the frontal view's depth test sees the whole outer surface (a mesh's inner parts,
+  // e.g. a mouth or nasal cavity, stay hidden behind it).
+  auto truthRegions = segmentFace(truthInB, frontalLandmarks, frontal);
+  if (!truthRegions) return a;
   std::vector<SurfacePoint> probes;
-  for (std::size_t i = 0; i < truthInB.size(); i += 20) probes.push_back(truthInB[i]);
-  auto probeRegions = segmentFace(probes, frontalLandmarks, frontal);
-  if (!probeRegions) return a;
+  std::vector<FaceRegion> probeLabels;
+  for (std::size_t i = 0; i < truthInB.size(); i += 20) {
+    probes.push_back(truthInB[i]);
+    probeLabels.push_back(truthRegions->labels[i]);
+  }
   std::vector<Eigen::Vector3d> cloudX;
   for (const SurfacePoint& p : cloud.points) cloudX.push_back(p.x.cast<double>());
   const PointIndex cloudIndex(cloudX);
   for (std::size_t i = 0; i < probes.size(); ++i) {
-    if (probeRegions->labels[i] == FaceRegion::None) continue;
+    if (probeLabels[i] == FaceRegion::None) continue;
     ++a.probes;
     const auto nn = cloudIndex.nearest(probes[i].x.cast<double>(), 1);
-    a.hole = std::max(a.hole, std::sqrt(nn[0].distance2));
+    if (std::sqrt(nn[0].distance2) > a.hole) {
+      a.hole = std::sqrt(nn[0].distance2);
+      a.holeRegion = probeLabels[i];
+      a.holeAt = probes[i].x.cast<double>();
+    }
   }
   a.ok = a.probes > 0;
   return a;
@@ -80,9 +92,9 @@ inline void printFaceAccuracy(const char* what, const Cloud& cloud, const FaceAc
   std::printf(
       "%s: %zu points (%zu in the face regions); distance to the mesh: RMS %.3f mm, median %.3f mm, 95th "
       "percentile %.3f mm, 99th %.3f mm, largest %.3f mm; largest hole: a face point %.2f mm from the cloud "
-      "(%zu probes)\n",
+      "(%s; %zu probes)\n",
       what, cloud.size(), a.facePoints, a.rms * 1e3, a.median * 1e3, a.p95 * 1e3, a.p99 * 1e3, a.largest * 1e3,
-      a.hole * 1e3, a.probes);
+      a.hole * 1e3, toString(a.holeRegion), a.probes);
 }
 
 }  // namespace skinlaser::test

@@ -1,9 +1,10 @@
 #pragma once
-// Nearest-neighbour queries over a fixed set of 3D points (a k-d tree; PCL's KdTreeFLANN inside, so that
-// no other file of the pipeline includes PCL). Built once, then queried from any number of threads.
+// Nearest-neighbour queries over a fixed set of 3D points (nanoflann's k-d tree inside, exact L2). Built once,
+// then queried from any number of threads.
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -27,6 +28,8 @@ class PointIndex {
   std::vector<Neighbor> withinRadius(const Eigen::Vector3d& query, double radius) const;
   /// The k nearest indexed points, nearest first (fewer when the index holds fewer).
   std::vector<Neighbor> nearest(const Eigen::Vector3d& query, std::size_t k) const;
+  /// The nearest indexed point (none when the index is empty or the query not finite); allocates nothing.
+  std::optional<Neighbor> nearestPoint(const Eigen::Vector3d& query) const;
 
  private:
   struct Impl;

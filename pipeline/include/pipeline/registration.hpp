@@ -12,7 +12,9 @@
 //   sqrt(lambda)     (s - p) . n_p                               (geometric, point-to-plane)
 //   sqrt(1 - lambda) (C(p) + d_p . (s - p) - C(s))               (photometric)
 // and each Gauss-Newton step solves for the twist of the source. A level stops when fitness and rmse
-// change by less than the relative criteria or after its iteration budget.
+// change by less than relativeFitness and relativeRmse (Open3D's names; like Open3D, the changes
+// themselves, not relative ones) or after its iteration budget. Point-to-plane ICP stops when PCL's
+// relative MSE change falls below the same rmse change at the starting rmse (2 drmse / rmse).
 #include <vector>
 
 #include "pipeline/cloud.hpp"
