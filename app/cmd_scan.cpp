@@ -50,6 +50,7 @@ void runScanCommand(const ScanOptions& o) {
 
   struct sigaction action {};
   action.sa_handler = cancelScan;
+  action.sa_flags = SA_RESTART;
   ::sigaction(SIGINT, &action, nullptr);
   ::sigaction(SIGTERM, &action, nullptr);
   auto summary = runScan(

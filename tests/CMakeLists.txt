@@ -115,6 +115,7 @@ endif()
 if(LASER_BUILD_BENCHMARKS AND LASER_BUILD_GL_TESTS)
   # Our ICP against Open3D 0.16's (Debian python3-open3d, only importable by /usr/bin/python3) on rendered views.
   add_executable(registration_bench bench/registration_bench.cpp)
+  target_include_directories(registration_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_link_libraries(registration_bench PRIVATE skinlaser::simcell skinlaser::render skinlaser::pipeline
     nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX skinlaser::options)
   target_compile_definitions(registration_bench PRIVATE
@@ -132,7 +133,7 @@ laser_add_test(ur_robot_sim_test
 add_dependencies(ur_robot_sim_test skinlaser)
 laser_add_test(scan_cli_test
   SOURCES integration/scan_cli_test.cpp
-  LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration)
+  LIBS skinlaser::devices skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(scan_cli_test skinlaser skinlaser_assets)
 laser_add_test(thread_per_client_server_test
   SOURCES unit/thread_per_client_server_test.cpp

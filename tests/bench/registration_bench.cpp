@@ -78,6 +78,7 @@
 #include "pipeline/scan_viewpoints.hpp"
 #include "render/render_context.hpp"
 #include "sim/sim_camera_renderer.hpp"
+#include "simulated_viewpoints.hpp"
 
 using namespace skinlaser;
 using nlohmann::json;
@@ -194,23 +195,10 @@ Expected<std::vector<Pair>> writePairs(const fs::path& out, const Reconstruction
   const CameraIntrinsics& K = cam.intrinsics;
 
   // The face from a first view 0.45 m in front of the head, then the scan's viewpoints around it.
-  const Pose T_B_C0 =
-      T_B_H * makePose(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), Eigen::Vector3d(0, 0, 0.45));
-  auto first = renderer->render(T_B_C0, T_B_H, 7);
-  if (!first) return tl::unexpected(first.error());
-  auto face0 = landmarker->detectPrimary(first->color);
-  if (!face0) return tl::unexpected(face0.error());
-  auto facePose = estimateFacePose(face0->face.landmarks, first->depth, K);
-  if (!facePose) return tl::unexpected(facePose.error());
-  const Pose T_B_F = T_B_C0 * facePose->T_C_F;
-  ViewpointParams vp;
-  vp.count = 5;
-  vp.angle = 20 * kDeg;
-  vp.distance = 0.40;
-  vp.T_E_C = config.endEffector.T_E_C;
-  vp.seed = {0, -1.57, 1.57, -1.57, -1.57, 0};
-  auto viewpoints = planViewpoints(T_B_F, vp);
-  if (!viewpoints) return tl::unexpected(viewpoints.error());
+  auto scan = test::planSimulatedViewpoints(*renderer, *landmarker, K, T_B_H, config.endEffector.T_E_C, 5);
+  if (!scan) return tl::unexpected(scan.error());
+  const Pose T_B_F = scan->T_B_F;
+  const ViewpointPlan* viewpoints = &scan->plan;
 
   std::mt19937 rng(11);
   std::normal_distribution<double> gauss;

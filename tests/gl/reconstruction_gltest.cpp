@@ -28,6 +28,7 @@
 #include "render/render_context.hpp"
 #include "render/snapshot.hpp"
 #include "sim/sim_camera_renderer.hpp"
+#include "simulated_viewpoints.hpp"
 
 using namespace skinlaser;
 
@@ -65,25 +66,11 @@ void reconstructSimulatedHead(const TriangleMesh& headMesh, const std::string& n
   ASSERT_TRUE(landmarker) << landmarker.error().message;
   const CameraIntrinsics& K = cam.intrinsics;
 
-  // The face found from a first view in front of the head, 0.45 m away.
-  const Pose T_B_C0 =
-      T_B_H * makePose(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), Eigen::Vector3d(0, 0, 0.45));
-  auto first = renderer->render(T_B_C0, T_B_H, 7);
-  ASSERT_TRUE(first) << first.error().message;
-  auto face0 = landmarker->detectPrimary(first->color);
-  ASSERT_TRUE(face0) << face0.error().message;
-  auto pose = estimateFacePose(face0->face.landmarks, first->depth, K);
-  ASSERT_TRUE(pose) << pose.error().message;
-  const Pose T_B_F = T_B_C0 * pose->T_C_F;
-
-  ViewpointParams vp;
-  vp.count = 7;
-  vp.angle = 20 * kDeg;
-  vp.distance = 0.40;
-  vp.T_E_C = config.endEffector.T_E_C;
-  vp.seed = {0, -1.57, 1.57, -1.57, -1.57, 0};
-  auto viewpoints = planViewpoints(T_B_F, vp);
-  ASSERT_TRUE(viewpoints) << viewpoints.error().message;
+  // The face found from a first view in front of the head, 0.45 m away, and seven viewpoints around it.
+  auto scan = test::planSimulatedViewpoints(*renderer, *landmarker, K, T_B_H, config.endEffector.T_E_C, 7);
+  ASSERT_TRUE(scan) << scan.error().message;
+  const Pose T_B_F = scan->T_B_F;
+  const ViewpointPlan* viewpoints = &scan->plan;
   ASSERT_EQ(viewpoints->visit.size(), 7u);
 
   std::mt19937 rng(11);

@@ -3,16 +3,25 @@
 // secondary, RTDE) and capturing through the camera's TCP client. Checked: the frames recorded, scan.json,
 // the camera poses the robot measured against the ones the simulator rendered, the fused cloud against the
 // head mesh (RMS, holes), and the chain after it (`reconstruct` on the recording, `segment`). Bad input:
-// an output folder that already holds a recording, no cell listening.
+// an output folder that already holds a recording, no cell listening, Ctrl-C during the scan, the cell
+// going away during the scan.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <string>
+#include <thread>
+#include <vector>
 
+#include "devices/ur_robot.hpp"
 #include "face_accuracy.hpp"
 #include "pipeline/assets.hpp"
 #include "pipeline/cell_config.hpp"
@@ -133,5 +142,105 @@ TEST(ScanCli, ReconstructRefusesAFolderWithoutFrames) {
   const auto r = test::runSkinlaser("reconstruct --frames " + dir + " --out " + dir + "/cloud.ply");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find(dir), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/cloud.ply"));
+}
+
+namespace {
+
+/// `skinlaser <args>` started in the background, its output going to a file (so that the test can send it
+/// a signal while it runs).
+class BackgroundCli {
+ public:
+  BackgroundCli(const std::vector<std::string>& args, const std::string& logPath) : m_log(logPath) {
+    m_pid = ::fork();
+    if (m_pid == 0) {
+      const int fd = ::open(logPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      std::vector<std::string> all = {LASER_BINARY};
+      all.insert(all.end(), args.begin(), args.end());
+      std::vector<char*> argv;
+      for (auto& a : all) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(LASER_BINARY, argv.data());
+      ::_exit(127);
+    }
+  }
+  ~BackgroundCli() {
+    if (m_pid > 0) {
+      ::kill(m_pid, SIGKILL);
+      ::waitpid(m_pid, nullptr, 0);
+    }
+  }
+  std::string output() const {
+    std::ifstream f(m_log);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }
+  /// Waits until the output contains `text` (false after the timeout or if the process ended).
+  bool waitForOutput(const std::string& text, std::chrono::seconds timeout) const {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      if (output().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return false;
+  }
+  void signal(int sig) const { ::kill(m_pid, sig); }
+  /// The exit status, or -1 if it did not end within the timeout (then it is killed).
+  int wait(std::chrono::seconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      int st = 0;
+      if (::waitpid(m_pid, &st, WNOHANG) == m_pid) {
+        m_pid = -1;
+        return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return -1;
+  }
+
+ private:
+  std::string m_log;
+  pid_t m_pid = -1;
+};
+
+}  // namespace
+
+TEST(ScanCli, CtrlCStopsTheRobotAndEndsTheProgram) {
+  test::SimProcess sim;
+  ASSERT_TRUE(sim.ready()) << sim.output();
+  const std::string dir = freshDir("cancelled");
+  BackgroundCli scan({"scan", "--out", dir, "--port-offset", std::to_string(sim.portOffset())}, dir + ".log");
+  ASSERT_TRUE(scan.waitForOutput("viewpoint 2/7", std::chrono::seconds(120))) << scan.output();
+  scan.signal(SIGINT);
+  const int status = scan.wait(std::chrono::seconds(30));
+  const std::string out = scan.output();
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("scan: cancelled by the operator"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/cloud.ply"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/scan.json"));
+  // The robot stands still and the control program has ended.
+  auto robot = devices::UrRobot::connect(devices::urRobotParams(defaultCellConfig(), sim.portOffset()));
+  ASSERT_TRUE(robot) << robot.error().message;
+  auto state = (*robot)->waitForState(0, std::chrono::milliseconds(2000));
+  ASSERT_TRUE(state) << state.error().message;
+  EXPECT_LT(Eigen::Map<const Eigen::Vector3d>(state->tcpSpeed.data()).norm(), 1e-3);
+  EXPECT_FALSE(state->controlProgramRunning());
+}
+
+TEST(ScanCli, ACellThatGoesAwayFailsTheScanWithTheDevice) {
+  auto sim = std::make_unique<test::SimProcess>();
+  ASSERT_TRUE(sim->ready()) << sim->output();
+  const std::string dir = freshDir("cell_lost");
+  BackgroundCli scan({"scan", "--out", dir, "--port-offset", std::to_string(sim->portOffset())}, dir + ".log");
+  ASSERT_TRUE(scan.waitForOutput("viewpoint 2/7", std::chrono::seconds(120))) << scan.output();
+  sim.reset();  // the cell stops: every socket closes
+  const int status = scan.wait(std::chrono::seconds(60));
+  const std::string out = scan.output();
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_TRUE(out.find("scan: move to") != std::string::npos || out.find("scan: camera") != std::string::npos ||
+              out.find("scan: robot") != std::string::npos)
+      << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/cloud.ply"));
 }
