@@ -216,13 +216,26 @@ std::vector<UrRobotState> UrRobot::takeHistory() {
 }
 
 Expected<void> UrRobot::powerOn(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
   auto mode = m_dashboard->robotMode();
   if (!mode) return tl::unexpected(mode.error());
-  if (*mode == ur::RobotMode::Running) return {};
-  if (*mode != ur::RobotMode::Idle) {
-    if (auto p = m_dashboard->powerOn(timeout); !p) return p;
+  if (*mode != ur::RobotMode::Running) {
+    if (*mode != ur::RobotMode::Idle) {
+      if (auto p = m_dashboard->powerOn(timeout); !p) return p;
+    }
+    if (auto b = m_dashboard->brakeRelease(timeout); !b) return b;
   }
-  return m_dashboard->brakeRelease(timeout);
+  // The dashboard answers before the RTDE stream shows the new mode (on a busy host by several packages):
+  // wait until the state shows it too, so that the next command judges the mode the robot is in.
+  for (;;) {
+    const UrRobotState now = state();
+    if (!now.stale && now.robotMode == ur::RobotMode::Running) return {};
+    if (std::chrono::steady_clock::now() >= deadline) {
+      return makeError(ErrorCode::Timeout, std::string("power on: the robot state still reports mode ") +
+                                               ur::toString(now.robotMode) + (now.stale ? " (stale)" : ""));
+    }
+    (void)waitForState(now.seq, std::chrono::milliseconds(100));
+  }
 }
 
 Expected<void> UrRobot::unlockProtectiveStop() {

@@ -114,7 +114,8 @@ class UrRobot : public RobotIo {
   std::vector<ur::ReceivedMessage> takeMessages();
 
   // --- power and program (blocking) ---
-  /// Power on and brake release through the dashboard, until robot mode RUNNING; a no-op when running.
+  /// Power on and brake release through the dashboard, until robot mode RUNNING in the dashboard and in the
+  /// RTDE state (which follows a few packages later); only the wait when it is running already.
   Expected<void> powerOn(std::chrono::milliseconds timeout = std::chrono::seconds(30));
   Expected<void> unlockProtectiveStop();
   /// Starts the keepalive, uploads the control program and waits until it reports READY with a beating
