@@ -1,7 +1,6 @@
 // `skinlaser reconstruct --frames DIR --out cloud.ply`: the reconstruction of a recorded scan (frames with
 // the camera pose T_B_C each, docs/recording_format.md): the face cropped in every frame, the views
 // registered to the first (frontal) one and fused (pipeline/scan_reconstruction.hpp).
-#include <Eigen/Geometry>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -42,14 +41,7 @@ void runReconstruct(const ReconstructOptions& o) {
   if (!landmarker) throw std::runtime_error(landmarker.error().message);
   auto scan = reconstructScan(views, *landmarker);
   if (!scan) throw std::runtime_error(scan.error().message);
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const ViewRegistration& r = scan->fused.views[i];
-    std::printf("view %zu: %zu points%s; registration moved it %.2f mm / %.3f deg%s%s\n", i + 1, scan->crops[i].points,
-                scan->crops[i].faceDetected ? "" : " (no face detected: frontal crop projected)",
-                r.correction.translation().norm() * 1e3,
-                Eigen::AngleAxisd(r.correction.linear()).angle() * 180.0 / 3.14159265358979323846,
-                r.kept.empty() ? "" : "; kept: ", r.kept.c_str());
-  }
+  for (std::size_t i = 0; i < views.size(); ++i) std::printf("%s\n", describeView(*scan, i).c_str());
   if (auto w = writeCloud(o.outPath, scan->fused.cloud); !w) throw std::runtime_error(w.error().message);
   std::printf("%zu views -> %zu points -> %s (compute: crops %.2f s, registration and fusion %.2f s)\n", views.size(),
               scan->fused.cloud.size(), o.outPath.c_str(), scan->cropSeconds, scan->registerSeconds);

@@ -203,8 +203,6 @@ class ScanRun {
       const Viewpoint& v = m_plan.visit[i];
       const ViewCrop& crop = scan->crops[i];
       const ViewRegistration& reg = scan->fused.views[i];
-      const double mm = reg.correction.translation().norm() * 1e3;
-      const double deg = Eigen::AngleAxisd(reg.correction.linear()).angle() / kDeg;
       json j = {{"frame", i},
                 {"kind", toString(v.kind)},
                 {"angle_deg", v.angle / kDeg},
@@ -223,9 +221,7 @@ class ScanRun {
       viewsJson.push_back(j);
       if (!crop.note.empty()) m_summary.warnings.push_back(format("view %zu: %s", i + 1, crop.note.c_str()));
       if (!reg.kept.empty()) m_summary.warnings.push_back(format("view %zu: %s", i + 1, reg.kept.c_str()));
-      say(format("view %zu: %zu points%s, registration moved it %.2f mm / %.3f deg%s%s", i + 1, crop.points,
-                 crop.faceDetected ? "" : " (no face detected: frontal crop projected)", mm, deg,
-                 reg.kept.empty() ? "" : "; kept: ", reg.kept.c_str()));
+      say(describeView(*scan, i));
     }
     json skipped = json::array();
     for (const Viewpoint& v : m_plan.skipped)

@@ -1,8 +1,10 @@
 #include "pipeline/scan_reconstruction.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 namespace skinlaser {
 
@@ -41,11 +43,6 @@ Expected<PixelRect> projectedCrop(const Cloud& frontal, const CapturedView& view
   return r;
 }
 
-std::size_t finitePoints(const Cloud& cloud) {
-  return static_cast<std::size_t>(
-      std::count_if(cloud.points.begin(), cloud.points.end(), [](const SurfacePoint& p) { return p.x.allFinite(); }));
-}
-
 }  // namespace
 
 Expected<std::vector<ViewCloud>> cropViews(std::span<const CapturedView> views, const FaceLandmarker& landmarker,
@@ -78,7 +75,7 @@ Expected<std::vector<ViewCloud>> cropViews(std::span<const CapturedView> views, 
     }
     auto cloud = rgbdToCloud(view.color, view.depth, view.K, view.T_B_C, crop.crop, params.cloud);
     if (!cloud) return makeError(cloud.error().code, name + ": " + cloud.error().message);
-    crop.points = finitePoints(*cloud);
+    crop.points = countFinite(*cloud);
     crops.push_back(crop);
     clouds.push_back({std::move(*cloud), view.T_B_C.translation()});
   }
@@ -98,6 +95,17 @@ Expected<ScanReconstruction> reconstructScan(std::span<const CapturedView> views
   result.registerSeconds = secondsSince(start);
   result.fused = std::move(*fused);
   return result;
+}
+
+std::string describeView(const ScanReconstruction& scan, std::size_t i) {
+  const ViewCrop& crop = scan.crops.at(i);
+  const ViewRegistration& reg = scan.fused.views.at(i);
+  char line[256];
+  std::snprintf(line, sizeof line, "view %zu: %zu points%s, registration moved it %.2f mm / %.3f deg", i + 1,
+                crop.points, crop.faceDetected ? "" : " (no face detected: frontal crop projected)",
+                reg.correction.translation().norm() * 1e3,
+                Eigen::AngleAxisd(reg.correction.linear()).angle() * 180.0 / 3.14159265358979323846);
+  return std::string(line) + (reg.kept.empty() ? "" : "; kept: " + reg.kept);
 }
 
 }  // namespace skinlaser

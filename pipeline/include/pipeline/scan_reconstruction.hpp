@@ -61,4 +61,8 @@ Expected<std::vector<ViewCloud>> cropViews(std::span<const CapturedView> views, 
 Expected<ScanReconstruction> reconstructScan(std::span<const CapturedView> views, const FaceLandmarker& landmarker,
                                              const ScanReconstructionParams& params = {});
 
+/// One line on view `i` of a reconstruction for the operator: its points, whether the face was detected,
+/// how far the registration moved it and why the robot's pose was kept, if it was.
+std::string describeView(const ScanReconstruction& scan, std::size_t i);
+
 }  // namespace skinlaser
