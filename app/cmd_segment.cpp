@@ -50,13 +50,18 @@ void runSegment(const SegmentOptions& options) {
     std::printf("%-12s %7zu points%s%s\n", toString(r), segmented->counts[k], error ? "  error: " : "",
                 error ? error->message.c_str() : "");
   }
-  const nlohmann::json root = {{"format", "skinlaser-regions"}, {"version", 1},
-                               {"segments", "segments.ply"},    {"points", out.points.size()},
-                               {"hidden", segmented->hidden},   {"regions", regions}};
+  const nlohmann::json root = {{"format", "skinlaser-regions"},
+                               {"version", 1},
+                               {"segments", "segments.ply"},
+                               {"points", out.points.size()},
+                               {"hidden", segmented->hidden},
+                               {"edge_on", segmented->edgeOn},
+                               {"regions", regions}};
   const std::string regionsPath = (dir / "regions.json").string();
   if (auto w = writeFileAtomic(regionsPath, root.dump(1) + "\n"); !w) throw std::runtime_error(w.error().message);
-  std::printf("wrote %s and %s (%zu of %zu points labelled, %zu hidden in the frontal view)\n", segmentsPath.c_str(),
-              regionsPath.c_str(), labelled, out.points.size(), segmented->hidden);
+  std::printf(
+      "wrote %s and %s (%zu of %zu points labelled, %zu hidden in the frontal view, of them %zu seen edge-on)\n",
+      segmentsPath.c_str(), regionsPath.c_str(), labelled, out.points.size(), segmented->hidden, segmented->edgeOn);
   if (labelled == 0) throw std::runtime_error("segment: no point of the cloud falls in any face region");
 }
 

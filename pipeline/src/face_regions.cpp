@@ -123,6 +123,10 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
   if (params.depthCell < 1 || !(params.depthTolerance >= 0)) {
     return makeError(ErrorCode::InvalidArgument, "segmentation: depth cell must be >= 1 px and tolerance >= 0");
   }
+  if (!(params.maxViewAngle > 0 && params.maxViewAngle <= 0.5 * 3.14159265358979323846)) {
+    return makeError(ErrorCode::InvalidArgument, "segmentation: the largest view angle must be in (0, 90] deg");
+  }
+  const double minCosine = std::cos(params.maxViewAngle);
   SegmentationResult out;
   out.labels.assign(points.size(), FaceRegion::None);
 
@@ -175,11 +179,11 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
   if (finite == 0) return makeError(ErrorCode::Degenerate, "segmentation: the cloud has no finite point");
 
   std::array<std::size_t, 8> counts{};
-  std::size_t hidden = 0;
+  std::size_t hidden = 0, edgeOn = 0;
 #pragma omp parallel
   {
     std::array<std::size_t, 8> local{};
-    std::size_t localHidden = 0;
+    std::size_t localHidden = 0, localEdgeOn = 0;
 #pragma omp for schedule(static)
     for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(points.size()); ++si) {
       const auto i = static_cast<std::size_t>(si);
@@ -189,18 +193,20 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
       // spans across the cell (footprint x tan of the angle between its normal and the view ray): skin at a
       // grazing angle is not hidden by itself.
       double tolerance = params.depthTolerance;
-      bool facing = true;
+      bool facing = true, edge = false;
       if (p.n.allFinite() && p.n.squaredNorm() > 0.25f) {
         const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
         const double c = p.n.cast<double>().normalized().dot(ray);
         facing = c > 0;  // faces the camera
+        edge = facing && c < minCosine;
         const double footprint = cell * depth[i] / K.fx;
         tolerance += footprint * std::min(20.0, std::sqrt(std::max(0.0, 1 - c * c)) / std::max(c, 1e-3));
       }
       const bool visible =
           facing && depth[i] <= zbuf[static_cast<std::size_t>(cellOf[i])] + static_cast<float>(tolerance);
-      if (!visible) {
+      if (!visible || edge) {
         ++localHidden;
+        if (visible) ++localEdgeOn;
         continue;
       }
       for (FaceRegion r : kFaceRegions) {
@@ -219,10 +225,12 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
     {
       for (std::size_t k = 0; k < counts.size(); ++k) counts[k] += local[k];
       hidden += localHidden;
+      edgeOn += localEdgeOn;
     }
   }
   out.counts = counts;
   out.hidden = hidden;
+  out.edgeOn = edgeOn;
   for (FaceRegion r : kFaceRegions) {
     const auto i = static_cast<std::size_t>(r);
     if (!out.regionErrors[i] && counts[i] == 0) {

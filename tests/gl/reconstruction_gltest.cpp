@@ -171,8 +171,8 @@ TEST(Reconstruction, LeePerrySmithFromSevenSimulatedViewsWithRobotPoseErrors) {
   ASSERT_TRUE(mesh) << mesh.error().message;
   // To metres, the origin between the eyes (as lee_perry_smith_plan_gltest seats it).
   transformMesh(*mesh, 0.042, Eigen::Matrix3d::Identity(), -0.042 * Eigen::Vector3d(-0.09, 1.10, 2.59));
-  // Measured: views within 0.21 mm and 0.22 degrees (the -40 degree view is the worst), RMS 0.22 mm. The
-  // hole figure is reported, not judged: the mesh point farthest from the cloud (19 mm) lies on the midline
-  // 56 mm below and 45 mm behind the eyes, labelled left jaw; what surface that is has not been examined.
-  reconstructSimulatedHead(*mesh, "lee_perry_smith", {.registrationMm = 0.3, .registrationDeg = 0.25, .hole = 0});
+  // Measured: views within 0.21 mm and 0.22 degrees (the -40 degree view is the worst; the target is 0.2),
+  // RMS 0.22 mm, largest hole 2.30 mm (target 2 mm) at the side of the head in front of the left ear, 91 mm
+  // behind the eyes, which the cheek's polygon (landmarks 15-12 to 45) still reaches.
+  reconstructSimulatedHead(*mesh, "lee_perry_smith", {.registrationMm = 0.3, .registrationDeg = 0.25, .hole = 0.003});
 }

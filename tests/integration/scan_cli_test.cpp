@@ -105,9 +105,10 @@ TEST(ScanCli, ScansTheSimulatedHeadAndReconstructsIt) {
   test::printFaceAccuracy("scanned", *cloud, accuracy);
   EXPECT_GT(accuracy.facePoints, 5000u);
   EXPECT_LT(accuracy.rms, 0.0005);
-  // On the 2 mm voxel grid a face point lies up to about 2 mm from the nearest fused point without any
-  // hole. Runs measured 1.6 to 2.7 mm (the largest at the forehead's edge): the target of no hole wider
-  // than 4 mm (2 mm here) is not met on every run; this bound catches a missing patch.
+  // The largest hole's radius (target: no hole wider than 4 mm, so 2 mm here; on the 2 mm voxel grid a face
+  // point lies up to about 1.7 mm from the nearest fused point without any hole). Measured 1.44 mm since the
+  // face is judged by what the frontal camera sees of the mesh (earlier runs, which also judged mesh
+  // points hidden from it at the forehead's edge, 1.6 to 2.7 mm); the bound leaves room for the noise.
   EXPECT_LT(accuracy.hole, 0.003);
 
   // The recording reconstructs to the same cloud, and the scan folder segments.
@@ -127,6 +128,54 @@ TEST(ScanCli, ScansTheSimulatedHeadAndReconstructsIt) {
   EXPECT_NE(twice.status, 0);
   EXPECT_NE(twice.output.find("already"), std::string::npos) << twice.output;
   EXPECT_EQ(twice.output.find("moving"), std::string::npos) << twice.output;
+}
+
+TEST(ScanCli, ScansTheLeePerrySmithHead) {
+  // The textured scan of a real head (../shared/data/head), seated by the simulator as the planning tests
+  // seat it: in metres, the origin between the eyes.
+  const std::string data = std::string(LASER_TEST_DATA) + "/head/leeperrysmith";
+  if (!std::filesystem::exists(data + "/LeePerrySmith.glb")) GTEST_SKIP() << "no " << data;
+  const double scale = 0.042;
+  const Eigen::Vector3d offset = -scale * Eigen::Vector3d(-0.09, 1.10, 2.59);
+  test::SimProcess sim({"--head", data + "/LeePerrySmith.glb", "--head-texture", data + "/Map-COL.jpg", "--head-flip-v",
+                        "--head-scale", std::to_string(scale), "--head-offset", std::to_string(offset.x()),
+                        std::to_string(offset.y()), std::to_string(offset.z())});
+  ASSERT_TRUE(sim.ready()) << sim.output();
+  const std::string dir = freshDir("lee_perry_smith");
+  const auto r = test::runSkinlaser("scan --out " + dir + " --port-offset " + std::to_string(sim.portOffset()));
+  std::printf("%s", r.output.c_str());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("scan done: 7 views"), std::string::npos);
+  const nlohmann::json scan = readJson(dir + "/scan.json");
+  ASSERT_TRUE(scan.is_object());
+  ASSERT_EQ(scan["viewpoints"].size(), 7u);
+  for (const auto& v : scan["viewpoints"]) {
+    EXPECT_GT(v["points"].get<int>(), 20000);
+    EXPECT_EQ(v["registration"]["kept"], "");
+  }
+  auto frontal = readScanFrontal(dir);
+  ASSERT_TRUE(frontal) << frontal.error().message;
+  auto cloud = readCloud(dir + "/cloud.ply");
+  ASSERT_TRUE(cloud) << cloud.error().message;
+  auto mesh = loadMesh(data + "/LeePerrySmith.glb", {.texturePath = data + "/Map-COL.jpg", .flipV = true});
+  ASSERT_TRUE(mesh) << mesh.error().message;
+  transformMesh(*mesh, scale, Eigen::Matrix3d::Identity(), offset);
+  FrontalView view;
+  view.intrinsics = frontal->intrinsics;
+  view.T_W_C = frontal->T_B_C;
+  const test::FaceAccuracy accuracy =
+      test::faceAccuracy(*cloud, *mesh, defaultCellConfig().sim.T_B_H, frontal->landmarks, view);
+  ASSERT_TRUE(accuracy.ok);
+  test::printFaceAccuracy("scanned", *cloud, accuracy);
+  const Eigen::Vector3d holeInH = defaultCellConfig().sim.T_B_H.inverse() * accuracy.holeAt;
+  std::printf("largest hole at (%.1f, %.1f, %.1f) mm in the head frame H\n", holeInH.x() * 1e3, holeInH.y() * 1e3,
+              holeInH.z() * 1e3);
+  EXPECT_GT(accuracy.facePoints, 5000u);
+  EXPECT_LT(accuracy.rms, 0.0005);
+  // Measured 3.65 mm, NOT the target of 2 mm: at the side of the head in front of the left ear (about 96 mm
+  // behind the eyes), which the cheek's polygon still reaches and which no viewpoint captures; elsewhere
+  // the face is whole. This bound catches a missing patch of the face proper.
+  EXPECT_LT(accuracy.hole, 0.005);
 }
 
 TEST(ScanCli, SaysWhichDeviceItCannotReach) {

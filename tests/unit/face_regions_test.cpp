@@ -6,6 +6,7 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/mesh.hpp"
@@ -141,4 +142,40 @@ TEST(FaceRegions, DegenerateLandmarksFailThatRegionOnly) {
   nan[10].x() = std::nan("");
   EXPECT_FALSE(segmentFace(h.cloud.points, nan, h.view));
   EXPECT_FALSE(segmentFace({}, h.landmarks, h.view));
+}
+
+TEST(FaceRegions, SkinSeenEdgeOnIsNotLabelled) {
+  // The cheeks' points, their normals turned about the vertical towards the side of the head: up to the
+  // largest view angle (75 deg) they keep their label, beyond it the frontal view sees them edge-on.
+  const FrontalHead& h = head();
+  auto base = segmentFace(h.cloud.points, h.landmarks, h.view);
+  ASSERT_TRUE(base) << base.error().message;
+  std::vector<SurfacePoint> turned;
+  for (std::size_t i = 0; i < h.cloud.size(); ++i) {
+    if (base->labels[i] == FaceRegion::LeftCheek) turned.push_back(h.cloud.points[i]);
+  }
+  ASSERT_GT(turned.size(), 200u);
+  const Eigen::Vector3d camera = h.view.T_W_C.translation();
+  auto labelledAt = [&](double deg) {
+    std::vector<SurfacePoint> pts = turned;
+    for (SurfacePoint& p : pts) {
+      const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
+      const Eigen::Vector3d side = ray.cross(Eigen::Vector3d::UnitY()).normalized();
+      const double a = deg * std::numbers::pi / 180.0;
+      p.n = (std::cos(a) * ray + std::sin(a) * side).cast<float>();
+    }
+    auto s = segmentFace(pts, h.landmarks, h.view);
+    EXPECT_TRUE(s);
+    return s ? std::pair{s->counts[static_cast<std::size_t>(FaceRegion::LeftCheek)], s->edgeOn}
+             : std::pair{std::size_t{0}, std::size_t{0}};
+  };
+  const auto [at70, edge70] = labelledAt(70);
+  const auto [at80, edge80] = labelledAt(80);
+  EXPECT_GT(at70, turned.size() * 95 / 100);
+  EXPECT_LT(edge70, turned.size() / 20);
+  EXPECT_EQ(at80, 0u);
+  EXPECT_GT(edge80, turned.size() * 95 / 100);
+  SegmentationParams bad;
+  bad.maxViewAngle = 0;
+  EXPECT_FALSE(segmentFace(turned, h.landmarks, h.view, bad));
 }

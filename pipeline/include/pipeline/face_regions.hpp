@@ -78,6 +78,10 @@ struct SegmentationParams {
   /// hidden by itself; what is hidden behind the face lies centimetres back)
   double depthTolerance = 0.004;
   int depthCell = 2;  ///< px: size of the z-buffer cells built from the cloud itself
+  /// rad: skin whose normal turns farther than this from the ray to the camera is seen edge-on and left
+  /// unlabelled: the landmarks cannot bound it (at the face's silhouette a few pixels hold the whole side of
+  /// the head back to the ear). Points without a normal are not judged by it.
+  double maxViewAngle = 75.0 * 3.14159265358979323846 / 180.0;
 };
 
 struct SegmentationResult {
@@ -85,6 +89,7 @@ struct SegmentationResult {
   std::array<std::size_t, 8> counts{};                   ///< points per region, indexed by the FaceRegion value
   std::array<std::optional<Error>, 8> regionErrors;      ///< a region that could not be built (others still labelled)
   std::size_t hidden = 0;                                ///< points not visible in the frontal view
+  std::size_t edgeOn = 0;                                ///< of those, points seen beyond maxViewAngle
   std::array<std::vector<Eigen::Vector2d>, 8> polygons;  ///< in pixels, for display
 };
 
