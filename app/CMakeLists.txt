@@ -1,10 +1,20 @@
 # The worker layer (tasks that drive the devices and run the pipeline, never touching the UI) ...
 add_library(skinlaser_app STATIC
   worker/scan_task.cpp
+  worker/task_runner.cpp
 )
 add_library(skinlaser::app ALIAS skinlaser_app)
 target_include_directories(skinlaser_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skinlaser_app PUBLIC skinlaser::pipeline skinlaser::devices PRIVATE nlohmann_json::nlohmann_json)
+
+# The operator console (Dear ImGui on the render library's window): panels and the 3D view, on the UI
+# thread; its long work goes to the worker layer.
+add_library(skinlaser_console STATIC
+  gui/console.cpp
+  gui/cloud_view.cpp
+  gui/region_colours.cpp
+)
+target_link_libraries(skinlaser_console PUBLIC skinlaser::app skinlaser::render skinlaser::pipeline)
 
 # ... and the single executable `skinlaser` with its subcommands.
 add_executable(skinlaser
@@ -17,8 +27,9 @@ add_executable(skinlaser
   cmd_plan.cpp
   cmd_scan.cpp
   cmd_reconstruct.cpp
+  cmd_gui.cpp
 )
-target_link_libraries(skinlaser PRIVATE skinlaser::app skinlaser::pipeline skinlaser::devices skinlaser::render skinlaser::simcell CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(skinlaser PRIVATE skinlaser_console skinlaser::app skinlaser::pipeline skinlaser::devices skinlaser::render skinlaser::simcell CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(skinlaser PRIVATE
   SKINLASER_VERSION="${PROJECT_VERSION}")
 add_dependencies(skinlaser skinlaser_assets)

@@ -12,5 +12,6 @@ void registerSegmentCommand(CLI::App& app);
 void registerPlanCommand(CLI::App& app);
 void registerScanCommand(CLI::App& app);
 void registerReconstructCommand(CLI::App& app);
+void registerGuiCommand(CLI::App& app);
 
 }  // namespace skinlaser::app

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   skinlaser::app::registerPlanCommand(app);
   skinlaser::app::registerScanCommand(app);
   skinlaser::app::registerReconstructCommand(app);
+  skinlaser::app::registerGuiCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

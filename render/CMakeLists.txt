@@ -1,5 +1,5 @@
-# skinlaser::render: OpenGL drawing of clouds and meshes (headless EGL backend now, GLFW window later),
-# camera maths and image comparison. Only render/src/ includes GL or EGL headers.
+# skinlaser::render: OpenGL drawing of clouds and meshes (headless EGL backend, GLFW window backend with
+# Dear ImGui on it), camera maths and image comparison. Only render/src/ includes GL, EGL or GLFW headers.
 add_library(skinlaser_render
   src/camera.cpp
   src/image_compare.cpp
@@ -9,9 +9,11 @@ add_library(skinlaser_render
   src/point_cloud_drawable.cpp
   src/mesh_drawable.cpp
   src/snapshot.cpp
+  src/window.cpp
 )
 add_library(skinlaser::render ALIAS skinlaser_render)
 target_include_directories(skinlaser_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skinlaser_render
   PUBLIC skinlaser::pipeline
-  PRIVATE OpenGL::OpenGL OpenGL::EGL)
+  PUBLIC PkgConfig::IMGUI
+  PRIVATE OpenGL::OpenGL OpenGL::EGL glfw)

@@ -135,6 +135,13 @@ laser_add_test(scan_cli_test
   SOURCES integration/scan_cli_test.cpp
   LIBS skinlaser::devices skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(scan_cli_test skinlaser skinlaser_assets)
+laser_add_test(gui_test
+  SOURCES integration/gui_test.cpp
+  LIBS skinlaser::pipeline LABELS integration gui)
+add_dependencies(gui_test skinlaser skinlaser_assets)
+laser_add_test(task_runner_test
+  SOURCES unit/task_runner_test.cpp
+  LIBS skinlaser_console LABELS unit)
 laser_add_test(thread_per_client_server_test
   SOURCES unit/thread_per_client_server_test.cpp
   LIBS skinlaser::simcell LABELS unit)

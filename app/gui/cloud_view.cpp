@@ -1,0 +1,78 @@
+#include "gui/cloud_view.hpp"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace skinlaser::app {
+
+namespace {
+
+constexpr float kOrbitPerPixel = 0.008f;  // rad per pixel dragged
+
+}  // namespace
+
+Expected<void> CloudView::setCloud(const Cloud& cloud, const Eigen::Matrix4f& model, bool refitView) {
+  auto drawable = render::PointCloudDrawable::create(cloud);
+  if (!drawable) return tl::unexpected(drawable.error());
+  drawable->setModelMatrix(model);
+  m_drawable = std::move(*drawable);
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+  std::size_t n = 0;
+  for (const SurfacePoint& p : cloud.points) {
+    if (!p.x.allFinite()) continue;
+    const Eigen::Vector3f x = (model * p.x.homogeneous()).head<3>();
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+    ++n;
+  }
+  if (n == 0) {
+    m_drawable.reset();
+    return makeError(ErrorCode::Degenerate, "the cloud has no finite point");
+  }
+  m_lo = lo;
+  m_hi = hi;
+  // Mean spacing of points spread over the box's largest face: enough to size the splats.
+  const Eigen::Vector3f e = (hi - lo).cwiseMax(1e-4f);
+  const float area = std::max({e.x() * e.y(), e.y() * e.z(), e.x() * e.z()});
+  m_spacing = std::sqrt(area / static_cast<float>(n));
+  if (refitView) refit();
+  return {};
+}
+
+void CloudView::clear() {
+  m_drawable.reset();
+}
+
+void CloudView::refit() {
+  m_camera.fit(m_lo, m_hi, m_aspect, 1.15f);
+}
+
+Expected<void> CloudView::frame(render::Window& window, float left, float top, float width, float height) {
+  if (width < 2 || height < 2) return {};
+  m_aspect = width / height;
+  const ImGuiIO& io = ImGui::GetIO();
+  const bool over = !io.WantCaptureMouse && io.MousePos.x >= left && io.MousePos.x < left + width &&
+                    io.MousePos.y >= top && io.MousePos.y < top + height;
+  if (over) {
+    if (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
+      m_camera.orbit(-io.MouseDelta.x * kOrbitPerPixel, io.MouseDelta.y * kOrbitPerPixel);
+    }
+    if (ImGui::IsMouseDragging(ImGuiMouseButton_Right, 2.0f) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 2.0f)) {
+      m_camera.pan(io.MouseDelta.x / height, io.MouseDelta.y / height);
+    }
+    if (io.MouseWheel != 0.0f) m_camera.zoom(std::pow(1.15f, io.MouseWheel));
+  }
+  if (!m_drawable) return {};
+  window.setViewport(static_cast<int>(left), static_cast<int>(top), static_cast<int>(width), static_cast<int>(height));
+  const Eigen::Matrix4f projection = m_camera.projectionMatrix(m_aspect);
+  render::ViewParams view{m_camera.viewMatrix(), projection, static_cast<int>(width), static_cast<int>(height)};
+  render::PointStyle style;
+  const float pixelsPerUnit = 0.5f * projection(1, 1) * height / m_camera.distance();
+  style.pointSizePx = std::clamp(std::round(2.5f * m_spacing * pixelsPerUnit), 1.0f, 16.0f);
+  return m_drawable->draw(view, style);
+}
+
+}  // namespace skinlaser::app

@@ -1,0 +1,41 @@
+#pragma once
+// The console's 3D view: the face cloud drawn with the render library's drawables, an orbit camera that
+// one finger (or the left mouse button) turns, two fingers / the right button pan and a pinch / the wheel
+// zooms, plus on-screen buttons for touchscreens without multi-touch gestures. Runs on the UI thread.
+#include <optional>
+
+#include "pipeline/cloud.hpp"
+#include "render/camera.hpp"
+#include "render/drawables.hpp"
+#include "render/window.hpp"
+
+namespace skinlaser::app {
+
+class CloudView {
+ public:
+  /// Shows this cloud (uploaded now; the GL context must be current), placed in the view by `model` (for a
+  /// scan: the frontal camera's frame turned to the viewer's, so that the face looks at the operator).
+  /// `refit`: frame it anew (a new scan), otherwise keep the operator's view (the same cloud recoloured).
+  Expected<void> setCloud(const Cloud& cloud, const Eigen::Matrix4f& model, bool refit);
+  void clear();
+  bool empty() const { return !m_drawable.has_value(); }
+
+  /// Reads the mouse / touch input over the view's rectangle (pixels, top-left origin) from ImGui and
+  /// moves the camera; draws the cloud into that rectangle of the window.
+  Expected<void> frame(render::Window& window, float left, float top, float width, float height);
+
+  /// Camera steps for the on-screen buttons.
+  void orbitBy(float yaw, float pitch) { m_camera.orbit(yaw, pitch); }
+  void zoomBy(float factor) { m_camera.zoom(factor); }
+  void refit();
+  const render::OrbitCamera& camera() const { return m_camera; }
+
+ private:
+  std::optional<render::PointCloudDrawable> m_drawable;
+  render::OrbitCamera m_camera;
+  Eigen::Vector3f m_lo = Eigen::Vector3f::Zero(), m_hi = Eigen::Vector3f::Zero();
+  float m_spacing = 0.002f;
+  float m_aspect = 1.0f;
+};
+
+}  // namespace skinlaser::app

@@ -1,0 +1,80 @@
+#pragma once
+// The operator console: the steps the operator follows at the chair, each a panel on the left (Scan,
+// Regions), the face in the 3D view on the right, START and STOP always on screen, and a status bar.
+// Everything long (the scan with the robot and camera, the reconstruction, the segmentation) runs as a
+// task of the worker layer; a frame only reads its status and picks up its result once it has finished.
+#include <array>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "gui/cloud_view.hpp"
+#include "pipeline/cell_config.hpp"
+#include "pipeline/face_regions.hpp"
+#include "render/window.hpp"
+#include "worker/task_runner.hpp"
+
+namespace skinlaser::app {
+
+struct ConsoleParams {
+  CellConfig config;                               ///< the cell the scan drives (the simulated one by default)
+  std::filesystem::path workDir;                   ///< each scan writes a new folder under it
+  std::string landmarkModel;                       ///< dlib's 68-point shape predictor
+  std::string cellDescription;                     ///< shown in the status bar, e.g. "simulated cell (built-in head)"
+  std::optional<std::filesystem::path> openCloud;  ///< a cloud to show at start (no scan, no regions)
+};
+
+/// What the scan task leaves for the UI (written on the worker thread, read after it finished).
+struct ScanOutcome {
+  std::filesystem::path dir;
+  Cloud cloud;
+  Pose T_B_C = Pose::Identity();  ///< the frontal camera
+  std::optional<SegmentationResult> regions;
+  std::string summary;
+};
+
+enum class ConsoleStep { Scan, Regions };
+
+class Console {
+ public:
+  explicit Console(ConsoleParams params);
+  /// One frame: input, panels, the 3D view (between window.beginFrame() and endFrame()).
+  void frame(render::Window& window);
+  /// The operator's STOP: cancels whatever runs (the scan stops the robot).
+  void stop();
+  /// One line per fact the console shows (for the log and the GUI test): step, task, cloud, regions, and
+  /// where each control is on screen ("control start_scan X Y W H").
+  std::string describeState() const;
+
+ private:
+  void drawSidebar(float width, float height);
+  void drawScanPanel();
+  void drawRegionsPanel();
+  void drawStatusBar(float top, float width, float height);
+  void drawViewButtons(float left, float top, float width);
+  void startScan();
+  void pickUpResults(render::Window& window);
+  void showCloud(bool refit);
+  /// Remembers where the last item drawn is on screen, under `name` (for describeState()).
+  void recordControl(const std::string& name);
+
+  ConsoleParams m_params;
+  TaskRunner m_runner;
+  std::mutex m_outcomeMutex;
+  std::shared_ptr<ScanOutcome> m_pending;  ///< written by the task; taken by the UI
+  std::optional<ScanOutcome> m_scan;       ///< the scan the console shows
+  std::uint64_t m_pickedGeneration = 0;
+  CloudView m_view;
+  ConsoleStep m_step = ConsoleStep::Scan;
+  bool m_colourByRegion = true;
+  std::array<bool, 8> m_selected{};  ///< by FaceRegion value
+  bool m_viewDirty = false;
+  std::string m_message;  ///< the last error or notice for the status bar
+  bool m_messageIsError = false;
+  std::map<std::string, std::array<int, 4>> m_controls;  ///< name -> x, y, width, height (px)
+};
+
+}  // namespace skinlaser::app

@@ -1,0 +1,18 @@
+#pragma once
+// The colours the console shows the seven regions in, and a cloud recoloured by its labels.
+#include <array>
+#include <span>
+
+#include "pipeline/cloud.hpp"
+#include "pipeline/face_regions.hpp"
+
+namespace skinlaser::app {
+
+/// One distinct colour per region (FaceRegion::None: grey).
+Rgb regionColour(FaceRegion region);
+
+/// Points of a selected region take its colour; of an unselected region, its colour dimmed by half over
+/// the skin's; unlabelled points keep the skin's colour, darkened. `selected` is indexed by FaceRegion.
+void colourByRegion(Cloud& cloud, std::span<const FaceRegion> labels, const std::array<bool, 8>& selected);
+
+}  // namespace skinlaser::app

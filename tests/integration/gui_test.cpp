@@ -1,0 +1,184 @@
+// `skinlaser gui` in a real window under Xvfb, with the simulated cell the console starts itself, driven by
+// synthetic clicks (xdotool) as an operator's taps: start the scan, watch it run, see the seven regions,
+// deselect one, press STOP, close. Checked through the console's state file (its step, task, regions and
+// where each control is on screen); screenshots of every step go to test-output/gui/.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "background_cli.hpp"
+#include "pipeline/image.hpp"
+
+using namespace skinlaser;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kOut = std::string(LASER_TEST_OUT) + "/gui";
+
+/// An X server of its own for the test (Xvfb, 1280x800x24), on the first free display from :140.
+class VirtualDisplay {
+ public:
+  VirtualDisplay() {
+    for (int n = 140 + ::getpid() % 40; n < 240; ++n) {
+      if (std::filesystem::exists("/tmp/.X" + std::to_string(n) + "-lock")) continue;
+      m_display = ":" + std::to_string(n);
+      m_pid = ::fork();
+      if (m_pid == 0) {
+        const int devnull = ::open("/dev/null", O_WRONLY);
+        ::dup2(devnull, 1);
+        ::dup2(devnull, 2);
+        ::execlp("Xvfb", "Xvfb", m_display.c_str(), "-screen", "0", "1280x800x24", "-nolisten", "tcp",
+                 static_cast<char*>(nullptr));
+        ::_exit(127);
+      }
+      const std::string socket = "/tmp/.X11-unix/X" + std::to_string(n);
+      for (int i = 0; i < 100 && !std::filesystem::exists(socket); ++i) std::this_thread::sleep_for(100ms);
+      m_ready = std::filesystem::exists(socket);
+      return;
+    }
+  }
+  ~VirtualDisplay() {
+    if (m_pid > 0) {
+      ::kill(m_pid, SIGTERM);
+      ::waitpid(m_pid, nullptr, 0);
+    }
+  }
+  bool ready() const { return m_ready; }
+  const std::string& name() const { return m_display; }
+
+ private:
+  std::string m_display;
+  pid_t m_pid = -1;
+  bool m_ready = false;
+};
+
+std::string readFile(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+/// The console's state: its lines by their first word (a control's line by "control NAME").
+std::map<std::string, std::string> parseState(const std::string& text) {
+  std::map<std::string, std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    std::string key, rest;
+    words >> key;
+    if (key == "control") {
+      std::string name;
+      words >> name;
+      key += " " + name;
+    }
+    std::getline(words >> std::ws, rest);
+    out[key] = rest;
+  }
+  return out;
+}
+
+bool waitForState(const std::string& path, const std::string& key, const std::string& value,
+                  std::chrono::seconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    const auto state = parseState(readFile(path));
+    if (auto it = state.find(key); it != state.end() && it->second.find(value) != std::string::npos) return true;
+    std::this_thread::sleep_for(200ms);
+  }
+  return false;
+}
+
+int run(const std::string& command) {
+  return std::system(command.c_str());
+}
+
+/// Taps the middle of a control the console reported.
+bool tap(const std::string& statePath, const std::string& control) {
+  const auto state = parseState(readFile(statePath));
+  const auto it = state.find("control " + control);
+  if (it == state.end()) return false;
+  int x = 0, y = 0, w = 0, h = 0;
+  std::istringstream(it->second) >> x >> y >> w >> h;
+  return run("xdotool mousemove " + std::to_string(x + w / 2) + " " + std::to_string(y + h / 2) +
+             " sleep 0.1 mousedown 1 sleep 0.15 mouseup 1") == 0;
+}
+
+void screenshot(const std::string& name) {
+  EXPECT_EQ(run("import -window root " + kOut + "/" + name + ".png"), 0) << name;
+}
+
+}  // namespace
+
+TEST(GuiConsole, ScanRegionsAndStopUnderXvfb) {
+  VirtualDisplay display;
+  ASSERT_TRUE(display.ready()) << "Xvfb did not start";
+  ::setenv("DISPLAY", display.name().c_str(), 1);
+  std::filesystem::remove_all(kOut);
+  std::filesystem::create_directories(kOut);
+  const std::string state = kOut + "/state.txt", work = kOut + "/work";
+  const int offset = 2000 + int((::getpid() * 11) % 250) * 100 + 50;
+  test::BackgroundCli gui({"gui", "--port-offset", std::to_string(offset), "--work", work, "--state-file", state},
+                          kOut + "/gui.log");
+  ASSERT_TRUE(gui.waitForOutput("gui: GLFW window", 60s)) << gui.output();
+  ASSERT_TRUE(waitForState(state, "step", "scan", 30s)) << readFile(state);
+  screenshot("01_start");
+
+  // Scan: the task runs on the worker thread while the window keeps drawing.
+  ASSERT_TRUE(tap(state, "start_scan")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "task", "scan running", 20s)) << readFile(state) << gui.output();
+  std::this_thread::sleep_for(3s);
+  screenshot("02_scanning");
+  ASSERT_TRUE(waitForState(state, "task", "scan done", 900s)) << readFile(state) << gui.output();
+  ASSERT_TRUE(waitForState(state, "step", "regions", 10s)) << readFile(state);
+  screenshot("03_regions");
+  auto s = parseState(readFile(state));
+  EXPECT_GT(std::stoi(s["cloud"].substr(s["cloud"].find_last_of(' ') + 1)), 10000) << s["cloud"];
+  // Seven regions, each with points, all selected.
+  std::istringstream regions(s["regions"]);
+  int count = 0;
+  for (std::string item; regions >> item; ++count) {
+    EXPECT_GT(std::stoi(item.substr(item.find('=') + 1)), 100) << item;
+  }
+  EXPECT_EQ(count, 7) << s["regions"];
+  EXPECT_NE(s["selected"].find("left_cheek"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(s["scan"] + "/cloud.ply")) << s["scan"];
+
+  // A tap deselects the left cheek; the other six stay selected.
+  ASSERT_TRUE(tap(state, "region_left_cheek")) << readFile(state);
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < deadline &&
+         parseState(readFile(state))["selected"].find("left_cheek") != std::string::npos) {
+    std::this_thread::sleep_for(200ms);
+  }
+  s = parseState(readFile(state));
+  EXPECT_EQ(s["selected"].find("left_cheek"), std::string::npos) << s["selected"];
+  EXPECT_NE(s["selected"].find("right_cheek"), std::string::npos) << s["selected"];
+  screenshot("04_left_cheek_deselected");
+
+  // STOP is always there and answers; the window then closes on SIGTERM with status 0.
+  ASSERT_TRUE(tap(state, "stop"));
+  EXPECT_TRUE(waitForState(state, "message", "STOP", 20s)) << readFile(state);
+  screenshot("05_stop");
+  gui.signal(SIGTERM);
+  EXPECT_EQ(gui.wait(60s), 0) << gui.output();
+
+  // The screenshots are the window, not a blank screen: the 3D view holds the face's colours.
+  auto shot = readImage(kOut + "/03_regions.png");
+  ASSERT_TRUE(shot) << shot.error().message;
+  EXPECT_EQ(shot->width, 1280);
+  std::size_t coloured = 0;
+  for (int y = 100; y < 700; ++y) {
+    for (int x = 500; x < 1200; ++x) {
+      const std::uint8_t* p = shot->at(x, y);
+      if (std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}) > 60) ++coloured;
+    }
+  }
+  EXPECT_GT(coloured, 20000u) << "the regions' colours are not in the 3D view";
+}

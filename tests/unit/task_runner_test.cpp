@@ -1,0 +1,93 @@
+// The worker layer's task runner (one task at a time on its own thread, progress, cancel, errors) and the
+// console's region colouring.
+#include "worker/task_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+#include "gui/region_colours.hpp"
+
+using namespace skinlaser;
+using namespace skinlaser::app;
+using namespace std::chrono_literals;
+
+TEST(TaskRunner, RunsOneTaskWithProgressAndReportsItsEnd) {
+  TaskRunner runner;
+  EXPECT_EQ(runner.status().generation, 0u);
+  std::atomic<bool> release{false};
+  ASSERT_TRUE(runner.start("count", [&](const TaskRunner::Progress& progress, const std::atomic<bool>&) {
+    for (int i = 0; i < 3; ++i) progress("step " + std::to_string(i));
+    while (!release.load()) std::this_thread::sleep_for(1ms);
+    return Expected<void>{};
+  }));
+  EXPECT_FALSE(runner.start("second", [](const auto&, const auto&) { return Expected<void>{}; }))
+      << "a second task while one runs";
+  EXPECT_TRUE(runner.status().running);
+  release = true;
+  runner.wait();
+  const TaskRunner::Status s = runner.status();
+  EXPECT_FALSE(s.running);
+  EXPECT_TRUE(s.finished);
+  EXPECT_FALSE(s.failed);
+  EXPECT_EQ(s.name, "count");
+  ASSERT_EQ(s.lines.size(), 3u);
+  EXPECT_EQ(s.lines[2], "step 2");
+  EXPECT_EQ(s.generation, 1u);
+}
+
+TEST(TaskRunner, CancelReachesTheTaskAndErrorsAndExceptionsBecomeItsError) {
+  TaskRunner runner;
+  ASSERT_TRUE(runner.start("wait", [](const TaskRunner::Progress&, const std::atomic<bool>& cancel) -> Expected<void> {
+    while (!cancel.load()) std::this_thread::sleep_for(1ms);
+    return makeError(ErrorCode::Cancelled, "cancelled by the operator");
+  }));
+  runner.cancel();
+  runner.wait();
+  EXPECT_TRUE(runner.status().failed);
+  EXPECT_EQ(runner.status().error, "cancelled by the operator");
+
+  // The next task starts with the flag cleared; an exception does not leave its thread.
+  ASSERT_TRUE(runner.start("throw", [](const TaskRunner::Progress&, const std::atomic<bool>& cancel) -> Expected<void> {
+    if (cancel.load()) return makeError(ErrorCode::Cancelled, "stale cancel");
+    throw std::runtime_error("disk full");
+  }));
+  runner.wait();
+  EXPECT_TRUE(runner.status().failed);
+  EXPECT_NE(runner.status().error.find("disk full"), std::string::npos) << runner.status().error;
+  EXPECT_EQ(runner.status().generation, 2u);
+}
+
+TEST(TaskRunner, DestructionCancelsARunningTask) {
+  std::atomic<bool> ended{false};
+  {
+    TaskRunner runner;
+    ASSERT_TRUE(runner.start("forever", [&](const TaskRunner::Progress&, const std::atomic<bool>& cancel) {
+      while (!cancel.load()) std::this_thread::sleep_for(1ms);
+      ended = true;
+      return Expected<void>{};
+    }));
+  }
+  EXPECT_TRUE(ended.load());
+}
+
+TEST(RegionColours, SelectedRegionsTakeTheirColourOthersAreDimmed) {
+  Cloud cloud;
+  for (int i = 0; i < 3; ++i)
+    cloud.points.push_back({Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitZ(), {200, 100, 50}});
+  cloud.hasColors = true;
+  const std::vector<FaceRegion> labels = {FaceRegion::Nose, FaceRegion::Forehead, FaceRegion::None};
+  std::array<bool, 8> selected{};
+  selected[static_cast<std::size_t>(FaceRegion::Nose)] = true;
+  colourByRegion(cloud, labels, selected);
+  EXPECT_EQ(cloud.points[0].c, regionColour(FaceRegion::Nose));
+  const Rgb forehead = regionColour(FaceRegion::Forehead);
+  for (std::size_t j = 0; j < 3; ++j) {
+    const Rgb skin{200, 100, 50};
+    EXPECT_NEAR(cloud.points[1].c[j], 0.5 * forehead[j] + 0.25 * skin[j], 1.0);
+  }
+  EXPECT_EQ(cloud.points[2].c, (Rgb{110, 55, 27}));
+  EXPECT_NE(regionColour(FaceRegion::LeftCheek), regionColour(FaceRegion::RightCheek));
+}
