@@ -13,6 +13,7 @@ add_library(skinlaser_console STATIC
   gui/console.cpp
   gui/cloud_view.cpp
   gui/region_colours.cpp
+  gui/clean_tool.cpp
 )
 target_link_libraries(skinlaser_console PUBLIC skinlaser::app skinlaser::render skinlaser::pipeline)
 

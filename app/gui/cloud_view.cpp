@@ -18,6 +18,7 @@ Expected<void> CloudView::setCloud(const Cloud& cloud, const Eigen::Matrix4f& mo
   auto drawable = render::PointCloudDrawable::create(cloud);
   if (!drawable) return tl::unexpected(drawable.error());
   drawable->setModelMatrix(model);
+  m_model = model;
   m_drawable = std::move(*drawable);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
   std::size_t n = 0;
@@ -46,6 +47,15 @@ void CloudView::clear() {
   m_drawable.reset();
 }
 
+ScreenView CloudView::screenView() const {
+  ScreenView v;
+  v.view = (m_camera.viewMatrix() * m_model).cast<double>();
+  v.projection = m_camera.projectionMatrix(m_aspect).cast<double>();
+  v.width = m_width;
+  v.height = m_height;
+  return v;
+}
+
 void CloudView::refit() {
   m_camera.fit(m_lo, m_hi, m_aspect, 1.15f);
 }
@@ -53,11 +63,13 @@ void CloudView::refit() {
 Expected<void> CloudView::frame(render::Window& window, float left, float top, float width, float height) {
   if (width < 2 || height < 2) return {};
   m_aspect = width / height;
+  m_width = static_cast<int>(width);
+  m_height = static_cast<int>(height);
   const ImGuiIO& io = ImGui::GetIO();
   const bool over = !io.WantCaptureMouse && io.MousePos.x >= left && io.MousePos.x < left + width &&
                     io.MousePos.y >= top && io.MousePos.y < top + height;
   if (over) {
-    if (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
+    if (m_leftDragOrbits && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
       m_camera.orbit(-io.MouseDelta.x * kOrbitPerPixel, io.MouseDelta.y * kOrbitPerPixel);
     }
     if (ImGui::IsMouseDragging(ImGuiMouseButton_Right, 2.0f) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 2.0f)) {

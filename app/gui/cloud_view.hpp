@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "pipeline/cloud.hpp"
+#include "pipeline/screen_selection.hpp"
 #include "render/camera.hpp"
 #include "render/drawables.hpp"
 #include "render/window.hpp"
@@ -29,6 +30,11 @@ class CloudView {
   void zoomBy(float factor) { m_camera.zoom(factor); }
   void refit();
   const render::OrbitCamera& camera() const { return m_camera; }
+  /// Whether one finger / the left button turns the view (off while the lasso draws with it).
+  void setLeftDragOrbits(bool on) { m_leftDragOrbits = on; }
+  /// The last frame's view of the cloud's points (their own frame -> the view rectangle's pixels), for
+  /// the pure selection functions.
+  ScreenView screenView() const;
 
  private:
   std::optional<render::PointCloudDrawable> m_drawable;
@@ -36,6 +42,9 @@ class CloudView {
   Eigen::Vector3f m_lo = Eigen::Vector3f::Zero(), m_hi = Eigen::Vector3f::Zero();
   float m_spacing = 0.002f;
   float m_aspect = 1.0f;
+  Eigen::Matrix4f m_model = Eigen::Matrix4f::Identity();
+  int m_width = 1, m_height = 1;
+  bool m_leftDragOrbits = true;
 };
 
 }  // namespace skinlaser::app

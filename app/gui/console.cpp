@@ -90,16 +90,25 @@ Console::Console(ConsoleParams params) : m_params(std::move(params)) {
         view.T_W_C = frontal->T_B_C;
         if (auto regions = segmentFace(opened.cloud.points, frontal->landmarks, view)) {
           opened.regions = std::move(*regions);
-          for (FaceRegion r : kFaceRegions)
-            m_selected[static_cast<std::size_t>(r)] = opened.regions->counts[static_cast<std::size_t>(r)] > 0;
-          m_step = ConsoleStep::Regions;
         }
       }
-      m_message = opened.summary;
-      m_scan = std::move(opened);
-      m_viewDirty = true;
+      openScan(std::move(opened));
+      m_step = m_scan->regions ? ConsoleStep::Regions : ConsoleStep::Clean;
     }
   }
+}
+
+void Console::openScan(ScanOutcome scan) {
+  m_scan = std::move(scan);
+  m_clean.reset(m_scan->cloud.size());
+  m_selected.fill(false);
+  for (FaceRegion r : kFaceRegions) {
+    if (m_scan->regions && m_scan->regions->counts[static_cast<std::size_t>(r)] > 0)
+      m_selected[static_cast<std::size_t>(r)] = true;
+  }
+  m_message = m_scan->summary;
+  m_messageIsError = false;
+  m_viewDirty = true;
 }
 
 void Console::recordControl(const std::string& name) {
@@ -168,17 +177,9 @@ void Console::pickUpResults(render::Window& window) {
       m_message = status.error;
       m_messageIsError = true;
     } else if (m_pending) {
-      m_scan = std::move(*m_pending);
+      openScan(std::move(*m_pending));
       m_pending.reset();
-      m_selected.fill(false);
-      for (FaceRegion r : kFaceRegions) {
-        if (m_scan->regions && m_scan->regions->counts[static_cast<std::size_t>(r)] > 0)
-          m_selected[static_cast<std::size_t>(r)] = true;
-      }
-      m_message = m_scan->summary;
-      m_messageIsError = false;
-      m_step = ConsoleStep::Regions;
-      m_viewDirty = true;
+      m_step = ConsoleStep::Clean;
       if (auto ok = window.makeCurrent(); !ok) m_message = ok.error().message;
       showCloud(true);
       return;
@@ -193,10 +194,25 @@ void Console::showCloud(bool refit) {
     m_view.clear();
     return;
   }
-  Cloud shown = m_scan->cloud;
-  if (m_colourByRegion && m_scan->regions) {
-    colourByRegion(shown, m_scan->regions->labels, m_selected);
+  // The kept points, their labels and the regions' kept counts.
+  const std::vector<std::uint8_t>& kept = m_clean.kept();
+  m_shown = Cloud{};
+  m_shown.hasNormals = m_scan->cloud.hasNormals;
+  m_shown.hasColors = m_scan->cloud.hasColors;
+  m_shownToScan.clear();
+  std::vector<FaceRegion> labels;
+  m_keptCounts.fill(0);
+  for (std::size_t i = 0; i < m_scan->cloud.size(); ++i) {
+    if (i < kept.size() && kept[i] == 0) continue;
+    m_shown.points.push_back(m_scan->cloud.points[i]);
+    m_shownToScan.push_back(i);
+    if (m_scan->regions) {
+      labels.push_back(m_scan->regions->labels[i]);
+      ++m_keptCounts[static_cast<std::size_t>(labels.back())];
+    }
   }
+  Cloud shown = m_shown;
+  if (m_colourByRegion && m_scan->regions) colourByRegion(shown, labels, m_selected);
   Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
   if (m_scan->regions) {
     model = displayFromBase(m_scan->T_B_C);
@@ -218,6 +234,22 @@ void Console::frame(render::Window& window) {
   const float viewWidth = std::max(1.0f, width - kSidebarWidth), viewHeight = std::max(1.0f, height - kStatusHeight);
 
   drawSidebar(kSidebarWidth, height - kStatusHeight);
+  m_controls["view"] = {static_cast<int>(viewLeft), static_cast<int>(viewTop), static_cast<int>(viewWidth),
+                        static_cast<int>(viewHeight)};
+  const bool cleaning = m_step == ConsoleStep::Clean && !m_view.empty();
+  m_view.setLeftDragOrbits(!cleaning);
+  if (cleaning) {
+    std::string error;
+    if (m_clean.handleView({viewLeft, viewTop, viewWidth, viewHeight}, m_view.screenView(), m_shown.points,
+                           m_shownToScan, error)) {
+      m_viewDirty = true;
+    }
+    if (!error.empty()) {
+      m_message = error;
+      m_messageIsError = true;
+    }
+    if (m_viewDirty) showCloud(false);
+  }
   drawViewButtons(viewLeft, viewTop, viewWidth);
   drawStatusBar(height - kStatusHeight, width, kStatusHeight);
   if (auto ok = m_view.frame(window, viewLeft, viewTop, viewWidth, viewHeight); !ok) {
@@ -241,23 +273,32 @@ void Console::drawSidebar(float width, float height) {
                    ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings);
   ImGui::TextUnformatted("SkinLaser Console");
   ImGui::Separator();
-  const float half = 0.5f * (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x);
+  const float third = (ImGui::GetContentRegionAvail().x - 2.0f * ImGui::GetStyle().ItemSpacing.x) / 3.0f;
   auto stepButton = [&](const char* label, ConsoleStep step) {
     const bool current = m_step == step;
     if (current) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
-    if (ImGui::Button(label, ImVec2(half, kButtonHeight))) m_step = step;
-    recordControl(step == ConsoleStep::Scan ? "step_scan" : "step_regions");
+    if (ImGui::Button(label, ImVec2(third, kButtonHeight))) m_step = step;
+    recordControl(step == ConsoleStep::Scan ? "step_scan" : step == ConsoleStep::Clean ? "step_clean" : "step_regions");
     if (current) ImGui::PopStyleColor();
   };
-  stepButton("1  Scan", ConsoleStep::Scan);
+  stepButton("1 Scan", ConsoleStep::Scan);
   ImGui::SameLine();
-  stepButton("2  Regions", ConsoleStep::Regions);
+  stepButton("2 Clean", ConsoleStep::Clean);
+  ImGui::SameLine();
+  stepButton("3 Regions", ConsoleStep::Regions);
   ImGui::Separator();
 
   // The step's panel, above START and STOP, which stay at the bottom.
   const float controls = kButtonHeight + 16.0f + 2.0f * ImGui::GetTextLineHeightWithSpacing() + 40.0f;
   ImGui::BeginChild("panel", ImVec2(0, std::max(100.0f, ImGui::GetContentRegionAvail().y - controls)));
   if (m_step == ConsoleStep::Scan) drawScanPanel();
+  if (m_step == ConsoleStep::Clean) {
+    if (!m_scan) {
+      ImGui::TextWrapped("Scan a face first.");
+    } else if (m_clean.drawPanel([this](const std::string& name) { recordControl(name); })) {
+      m_viewDirty = true;
+    }
+  }
   if (m_step == ConsoleStep::Regions) drawRegionsPanel();
   ImGui::EndChild();
 
@@ -315,14 +356,15 @@ void Console::drawRegionsPanel() {
     const auto k = static_cast<std::size_t>(r);
     const Rgb c = regionColour(r);
     const ImVec4 colour(c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, 1.0f);
-    const bool usable = seg.counts[k] > 0;
+    const bool usable = m_keptCounts[k] > 0;
     ImGui::PushID(static_cast<int>(k));
     ImGui::PushStyleColor(ImGuiCol_Button, m_selected[k] ? colour : ImVec4(0.25f, 0.26f, 0.30f, 1.0f));
-    ImGui::PushStyleColor(ImGuiCol_ButtonHovered, colour);
+    // On a touchscreen the last tap stays "hovered": the hover colour must keep the label readable.
+    ImGui::PushStyleColor(ImGuiCol_ButtonHovered, m_selected[k] ? colour : ImVec4(0.32f, 0.33f, 0.38f, 1.0f));
     ImGui::PushStyleColor(ImGuiCol_Text, m_selected[k] ? ImVec4(0.05f, 0.05f, 0.08f, 1.0f) : colour);
     char label[96];
     std::snprintf(label, sizeof label, "%s %s  (%zu points)", m_selected[k] ? "[x]" : "[ ]", toString(r),
-                  seg.counts[k]);
+                  m_keptCounts[k]);
     if (!usable) ImGui::BeginDisabled();
     if (ImGui::Button(label, ImVec2(-1.0f, kButtonHeight - 8.0f)) && usable) {
       m_selected[k] = !m_selected[k];
@@ -386,7 +428,7 @@ void Console::drawStatusBar(float top, float width, float height) {
 std::string Console::describeState() const {
   std::ostringstream s;
   const TaskRunner::Status status = m_runner.status();
-  s << "step " << (m_step == ConsoleStep::Scan ? "scan" : "regions") << "\n";
+  s << "step " << (m_step == ConsoleStep::Scan ? "scan" : m_step == ConsoleStep::Clean ? "clean" : "regions") << "\n";
   s << "task " << (status.generation == 0 ? "none" : status.name) << " "
     << (status.running    ? "running"
         : status.failed   ? "failed"
@@ -396,11 +438,11 @@ std::string Console::describeState() const {
   if (status.failed) s << "error " << status.error << "\n";
   if (m_scan) {
     s << "scan " << m_scan->dir.string() << "\n";
-    s << "cloud points " << m_scan->cloud.size() << "\n";
+    s << "cloud points " << m_shown.size() << " of " << m_scan->cloud.size() << "\n";
+    s << "clean edits " << m_clean.edits() << " history " << m_clean.historySize() << "\n";
     if (m_scan->regions) {
       s << "regions";
-      for (FaceRegion r : kFaceRegions)
-        s << " " << toString(r) << "=" << m_scan->regions->counts[static_cast<std::size_t>(r)];
+      for (FaceRegion r : kFaceRegions) s << " " << toString(r) << "=" << m_keptCounts[static_cast<std::size_t>(r)];
       s << "\nselected";
       for (FaceRegion r : kFaceRegions)
         if (m_selected[static_cast<std::size_t>(r)]) s << " " << toString(r);

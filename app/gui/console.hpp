@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "gui/clean_tool.hpp"
 #include "gui/cloud_view.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/face_regions.hpp"
@@ -36,7 +37,7 @@ struct ScanOutcome {
   std::string summary;
 };
 
-enum class ConsoleStep { Scan, Regions };
+enum class ConsoleStep { Scan, Clean, Regions };
 
 class Console {
  public:
@@ -53,6 +54,7 @@ class Console {
   void drawSidebar(float width, float height);
   void drawScanPanel();
   void drawRegionsPanel();
+  void openScan(ScanOutcome scan);
   void drawStatusBar(float top, float width, float height);
   void drawViewButtons(float left, float top, float width);
   void startScan();
@@ -68,6 +70,10 @@ class Console {
   std::optional<ScanOutcome> m_scan;       ///< the scan the console shows
   std::uint64_t m_pickedGeneration = 0;
   CloudView m_view;
+  CleanTool m_clean;
+  Cloud m_shown;                              ///< the scan's kept points, as drawn
+  std::vector<std::size_t> m_shownToScan;     ///< their indices in the scan
+  std::array<std::size_t, 8> m_keptCounts{};  ///< kept points per region
   ConsoleStep m_step = ConsoleStep::Scan;
   bool m_colourByRegion = true;
   std::array<bool, 8> m_selected{};  ///< by FaceRegion value

@@ -1,7 +1,7 @@
 // `skinlaser gui` in a real window under Xvfb, with the simulated cell the console starts itself, driven by
-// synthetic clicks (xdotool) as an operator's taps: start the scan, watch it run, see the seven regions,
-// deselect one, press STOP, close. Checked through the console's state file (its step, task, regions and
-// where each control is on screen); screenshots of every step go to test-output/gui/.
+// synthetic clicks (xdotool) as an operator's taps: start the scan, watch it run, lasso-delete the top of
+// the head and undo it, see the seven regions, deselect one, press STOP, close. Checked through the console's state
+// file (its step, task, regions and where each control is on screen); screenshots of every step go to test-output/gui/.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -136,10 +136,48 @@ TEST(GuiConsole, ScanRegionsAndStopUnderXvfb) {
   std::this_thread::sleep_for(3s);
   screenshot("02_scanning");
   ASSERT_TRUE(waitForState(state, "task", "scan done", 900s)) << readFile(state) << gui.output();
-  ASSERT_TRUE(waitForState(state, "step", "regions", 10s)) << readFile(state);
-  screenshot("03_regions");
+  ASSERT_TRUE(waitForState(state, "step", "clean", 10s)) << readFile(state);
   auto s = parseState(readFile(state));
-  EXPECT_GT(std::stoi(s["cloud"].substr(s["cloud"].find_last_of(' ') + 1)), 10000) << s["cloud"];
+  auto shownPoints = [&] {
+    const std::string c = parseState(readFile(state))["cloud"];  // "points N of M"
+    std::istringstream in(c);
+    std::string word;
+    long shown = -1, total = -1;
+    in >> word >> shown >> word >> total;
+    return std::pair{shown, total};
+  };
+  const auto [before, total] = shownPoints();
+  EXPECT_EQ(before, total);
+
+  // Clean: a free-hand lasso over the top of the head deletes the points inside it, through all depths.
+  int vx = 0, vy = 0, vw = 0, vh = 0;
+  std::istringstream(s["control view"]) >> vx >> vy >> vw >> vh;
+  ASSERT_GT(vw, 400) << s["control view"];
+  auto at = [&](double fx, double fy) {
+    return std::to_string(vx + int(fx * vw)) + " " + std::to_string(vy + int(fy * vh));
+  };
+  ASSERT_EQ(run("xdotool mousemove " + at(0.25, 0.12) + " sleep 0.3 mousedown 1 sleep 0.2 mousemove " + at(0.55, 0.12) +
+                " sleep 0.2 mousemove " + at(0.55, 0.33) + " sleep 0.2 mousemove " + at(0.25, 0.33) +
+                " sleep 0.2 mousemove " + at(0.25, 0.14) + " sleep 0.3 mouseup 1"),
+            0);
+  ASSERT_TRUE(waitForState(state, "clean", "edits 1", 30s)) << readFile(state);
+  const auto [afterLasso, total2] = shownPoints();
+  EXPECT_EQ(total2, total);
+  EXPECT_LT(afterLasso, total - 1000) << "the lasso deleted too few points";
+  EXPECT_GT(afterLasso, total / 2) << "the lasso deleted too many points";
+  screenshot("03_lasso_deleted");
+  // Undo brings every point back.
+  ASSERT_TRUE(tap(state, "clean_undo")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "clean", "edits 0", 30s)) << readFile(state);
+  EXPECT_EQ(shownPoints().first, total);
+  screenshot("04_lasso_undone");
+
+  // Regions.
+  ASSERT_TRUE(tap(state, "step_regions")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "step", "regions", 20s)) << readFile(state);
+  screenshot("05_regions");
+  s = parseState(readFile(state));
+  EXPECT_GT(total, 10000) << s["cloud"];
   // Seven regions, each with points, all selected.
   std::istringstream regions(s["regions"]);
   int count = 0;
@@ -160,17 +198,17 @@ TEST(GuiConsole, ScanRegionsAndStopUnderXvfb) {
   s = parseState(readFile(state));
   EXPECT_EQ(s["selected"].find("left_cheek"), std::string::npos) << s["selected"];
   EXPECT_NE(s["selected"].find("right_cheek"), std::string::npos) << s["selected"];
-  screenshot("04_left_cheek_deselected");
+  screenshot("06_left_cheek_deselected");
 
   // STOP is always there and answers; the window then closes on SIGTERM with status 0.
   ASSERT_TRUE(tap(state, "stop"));
   EXPECT_TRUE(waitForState(state, "message", "STOP", 20s)) << readFile(state);
-  screenshot("05_stop");
+  screenshot("07_stop");
   gui.signal(SIGTERM);
   EXPECT_EQ(gui.wait(60s), 0) << gui.output();
 
   // The screenshots are the window, not a blank screen: the 3D view holds the face's colours.
-  auto shot = readImage(kOut + "/03_regions.png");
+  auto shot = readImage(kOut + "/05_regions.png");
   ASSERT_TRUE(shot) << shot.error().message;
   EXPECT_EQ(shot->width, 1280);
   std::size_t coloured = 0;

@@ -1,0 +1,63 @@
+#pragma once
+// The Clean step: the operator deletes noisy or floating points with a lasso drawn on the 3D view (free
+// hand, or a polygon tapped point by point), deleting inside or keeping only inside, through all depths or
+// only what is visible; every edit can be undone and redone without limit, and the scan restored. The
+// selection is the pipeline's pure selectInPolygon(), never GL picking. Points are never lost: the tool
+// keeps which of the scan's points are kept, one mask per edit.
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "pipeline/cloud.hpp"
+#include "pipeline/screen_selection.hpp"
+
+namespace skinlaser::app {
+
+enum class LassoShape { Freehand, Polygon };
+
+struct CleanOptions {
+  LassoShape shape = LassoShape::Freehand;
+  bool deleteInside = true;  ///< false: keep only what is inside
+  bool visibleOnly = false;  ///< false: through all depths
+};
+
+/// The kept-mask after one lasso: `selected` is over the shown points, `shownToScan` maps them to the scan's.
+/// Pure.
+std::vector<std::uint8_t> applySelection(const std::vector<std::uint8_t>& kept,
+                                         std::span<const std::size_t> shownToScan,
+                                         std::span<const std::uint8_t> selected, bool deleteInside);
+
+class CleanTool {
+ public:
+  /// A new scan of `points` points: everything kept, no history.
+  void reset(std::size_t points);
+  const std::vector<std::uint8_t>& kept() const { return m_history[m_current]; }
+  std::size_t keptCount() const;
+  std::size_t edits() const { return m_current; }
+  std::size_t historySize() const { return m_history.size(); }
+
+  CleanOptions options;
+
+  /// The panel's controls; true when the kept points changed (undo, redo, reset). `record` is called after
+  /// each control with its name (the console notes where it is on screen).
+  bool drawPanel(const std::function<void(const std::string&)>& record);
+  /// Lasso input over the view's rectangle (pixels, top-left origin) and its outline; `shown` are the points
+  /// drawn, in the frame `view` projects, `shownToScan` their indices in the scan. True when an edit was
+  /// applied. `error` receives a selection error (a degenerate lasso).
+  bool handleView(const Eigen::Vector4f& rect, const ScreenView& view, std::span<const SurfacePoint> shown,
+                  std::span<const std::size_t> shownToScan, std::string& error);
+
+ private:
+  bool apply(const ScreenView& view, std::span<const SurfacePoint> shown, std::span<const std::size_t> shownToScan,
+             std::string& error);
+
+  std::vector<std::vector<std::uint8_t>> m_history{{}};
+  std::size_t m_current = 0;
+  std::vector<Eigen::Vector2d> m_lasso;  ///< view pixels
+  bool m_drawing = false;
+};
+
+}  // namespace skinlaser::app
