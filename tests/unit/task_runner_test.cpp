@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "gui/clean_tool.hpp"
 #include "gui/region_colours.hpp"
 
 using namespace skinlaser;
@@ -90,4 +91,20 @@ TEST(RegionColours, SelectedRegionsTakeTheirColourOthersAreDimmed) {
   }
   EXPECT_EQ(cloud.points[2].c, (Rgb{110, 55, 27}));
   EXPECT_NE(regionColour(FaceRegion::LeftCheek), regionColour(FaceRegion::RightCheek));
+}
+
+TEST(CleanTool, LassoDeletesOrKeepsThroughTheShownPointsAndUndoes) {
+  // Scan of 6 points, 4 shown (1 and 4 already deleted); the lasso selected shown points 0 and 2.
+  const std::vector<std::uint8_t> kept = {1, 0, 1, 1, 0, 1};
+  const std::vector<std::size_t> shown = {0, 2, 3, 5};
+  const std::vector<std::uint8_t> selected = {1, 0, 1, 0};
+  EXPECT_EQ(applySelection(kept, shown, selected, true), (std::vector<std::uint8_t>{0, 0, 1, 0, 0, 1}));
+  EXPECT_EQ(applySelection(kept, shown, selected, false), (std::vector<std::uint8_t>{1, 0, 0, 1, 0, 0}));
+  // A selection that does not match the shown points changes nothing.
+  EXPECT_EQ(applySelection(kept, shown, std::vector<std::uint8_t>{1}, true), kept);
+  CleanTool tool;
+  tool.reset(6);
+  EXPECT_EQ(tool.keptCount(), 6u);
+  EXPECT_EQ(tool.edits(), 0u);
+  EXPECT_EQ(tool.historySize(), 1u);
 }
