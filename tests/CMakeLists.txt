@@ -183,6 +183,9 @@ if(LASER_BUILD_BENCHMARKS)
   target_include_directories(plan_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(plan_bench PRIVATE LASER_ASSET_DIR="${SKINLASER_ASSET_DIR}")
   add_dependencies(plan_bench skinlaser_assets)
+  add_executable(lasso_bench bench/lasso_bench.cpp)
+  target_link_libraries(lasso_bench PRIVATE skinlaser::pipeline benchmark::benchmark skinlaser::options)
+  add_dependencies(lasso_bench skinlaser_assets)
 endif()
 laser_add_test(screen_selection_test
   SOURCES unit/screen_selection_test.cpp
