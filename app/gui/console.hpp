@@ -65,7 +65,6 @@ class Console {
 
   ConsoleParams m_params;
   TaskRunner m_runner;
-  std::mutex m_outcomeMutex;
   std::shared_ptr<ScanOutcome> m_pending;  ///< written by the task; taken by the UI
   std::optional<ScanOutcome> m_scan;       ///< the scan the console shows
   std::uint64_t m_pickedGeneration = 0;
