@@ -40,6 +40,8 @@ add_library(skinlaser_pipeline
   src/paper_spath.cpp
 )
 add_library(skinlaser::pipeline ALIAS skinlaser_pipeline)
+# Eigen is parsed once per library into a precompiled header (most files use it).
+target_precompile_headers(skinlaser_pipeline PRIVATE <Eigen/Core> <Eigen/Geometry> <vector> <string>)
 target_include_directories(skinlaser_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skinlaser_pipeline
   PUBLIC Eigen3::Eigen tl::expected skinlaser::options

@@ -10,12 +10,23 @@ file(MAKE_DIRECTORY ${LASER_TEST_OUT})
 function(laser_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main skinlaser::options)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main Eigen3::Eigen
+    nlohmann_json::nlohmann_json skinlaser::options)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     LASER_TEST_DATA="${LASER_TEST_DATA}" LASER_GOLDEN_DIR="${LASER_GOLDEN_DIR}"
     LASER_TEST_OUT="${LASER_TEST_OUT}" LASER_ASSET_DIR="${SKINLASER_ASSET_DIR}"
     LASER_BINARY="$<TARGET_FILE:skinlaser>")
+  # Every test includes GoogleTest and Eigen; most include nlohmann/json. They are parsed once, into the
+  # first test's precompiled header, which the others reuse (their flags and definitions are the same).
+  get_property(pch_owner GLOBAL PROPERTY LASER_TEST_PCH_OWNER)
+  if(pch_owner)
+    target_precompile_headers(${name} REUSE_FROM ${pch_owner})
+  else()
+    target_precompile_headers(${name} PRIVATE
+      <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp> <filesystem> <string> <vector>)
+    set_property(GLOBAL PROPERTY LASER_TEST_PCH_OWNER ${name})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
 endfunction()
 
