@@ -9,6 +9,7 @@ add_library(skinlaser_render
   src/point_cloud_drawable.cpp
   src/mesh_drawable.cpp
   src/snapshot.cpp
+  src/plan_markers.cpp
   src/window.cpp
 )
 add_library(skinlaser::render ALIAS skinlaser_render)

@@ -41,7 +41,7 @@ laser_add_test(scan_steps_test
           unit/reconstruction_steps_test.cpp unit/registration_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(render_test
-  SOURCES unit/render_camera_test.cpp unit/image_compare_test.cpp
+  SOURCES unit/render_camera_test.cpp unit/image_compare_test.cpp unit/plan_markers_test.cpp
   LIBS skinlaser::render LABELS unit)
 if(LASER_BUILD_GL_TESTS)
   laser_add_test(render_gltest
@@ -150,6 +150,10 @@ laser_add_test(gui_test
   SOURCES integration/gui_test.cpp
   LIBS skinlaser::pipeline LABELS integration gui)
 add_dependencies(gui_test skinlaser skinlaser_assets)
+laser_add_test(dry_run_test
+  SOURCES integration/dry_run_test.cpp
+  LIBS skinlaser::app LABELS integration)
+add_dependencies(dry_run_test skinlaser)
 laser_add_test(task_runner_test
   SOURCES unit/task_runner_test.cpp
   LIBS skinlaser_console LABELS unit)

@@ -20,6 +20,7 @@ Expected<void> CloudView::setCloud(const Cloud& cloud, const Eigen::Matrix4f& mo
   drawable->setModelMatrix(model);
   m_model = model;
   m_drawable = std::move(*drawable);
+  if (m_overlay) m_overlay->setModelMatrix(model);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
   std::size_t n = 0;
   for (const SurfacePoint& p : cloud.points) {
@@ -45,6 +46,19 @@ Expected<void> CloudView::setCloud(const Cloud& cloud, const Eigen::Matrix4f& mo
 
 void CloudView::clear() {
   m_drawable.reset();
+  m_overlay.reset();
+}
+
+Expected<void> CloudView::setOverlay(const TriangleMesh& mesh) {
+  if (mesh.triangles.empty()) {
+    m_overlay.reset();
+    return {};
+  }
+  auto drawable = render::MeshDrawable::create(mesh);
+  if (!drawable) return tl::unexpected(drawable.error());
+  drawable->setModelMatrix(m_model);
+  m_overlay = std::move(*drawable);
+  return {};
 }
 
 ScreenView CloudView::screenView() const {
@@ -84,7 +98,12 @@ Expected<void> CloudView::frame(render::Window& window, float left, float top, f
   render::PointStyle style;
   const float pixelsPerUnit = 0.5f * projection(1, 1) * height / m_camera.distance();
   style.pointSizePx = std::clamp(std::round(2.5f * m_spacing * pixelsPerUnit), 1.0f, 16.0f);
-  return m_drawable->draw(view, style);
+  if (auto drawn = m_drawable->draw(view, style); !drawn) return drawn;
+  if (!m_overlay) return {};
+  render::MeshStyle overlayStyle;
+  overlayStyle.ambient = 0.65f;
+  overlayStyle.cullHiddenFaces = false;
+  return m_overlay->draw(view, overlayStyle);
 }
 
 }  // namespace skinlaser::app

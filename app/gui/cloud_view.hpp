@@ -20,6 +20,9 @@ class CloudView {
   Expected<void> setCloud(const Cloud& cloud, const Eigen::Matrix4f& model, bool refit);
   void clear();
   bool empty() const { return !m_drawable.has_value(); }
+  /// A mesh drawn over the cloud, in the cloud's frame (the plan's shots, path and the tool); an empty mesh
+  /// removes it. The GL context must be current.
+  Expected<void> setOverlay(const TriangleMesh& mesh);
 
   /// Reads the mouse / touch input over the view's rectangle (pixels, top-left origin) from ImGui and
   /// moves the camera; draws the cloud into that rectangle of the window.
@@ -38,6 +41,7 @@ class CloudView {
 
  private:
   std::optional<render::PointCloudDrawable> m_drawable;
+  std::optional<render::MeshDrawable> m_overlay;
   render::OrbitCamera m_camera;
   Eigen::Vector3f m_lo = Eigen::Vector3f::Zero(), m_hi = Eigen::Vector3f::Zero();
   float m_spacing = 0.002f;

@@ -12,6 +12,8 @@
 #include "pipeline/scan_frontal.hpp"
 #include "worker/scan_task.hpp"
 
+using Clock = std::chrono::steady_clock;
+
 namespace skinlaser::app {
 
 namespace {
@@ -44,6 +46,22 @@ Eigen::Matrix4f displayFromBase(const Pose& T_B_C) {
   S(1, 1) = -1.0f;
   S(2, 2) = -1.0f;
   return S * T_B_C.inverse().matrix().cast<float>();
+}
+
+const char* stepName(ConsoleStep step) {
+  switch (step) {
+    case ConsoleStep::Scan:
+      return "scan";
+    case ConsoleStep::Clean:
+      return "clean";
+    case ConsoleStep::Regions:
+      return "regions";
+    case ConsoleStep::Plan:
+      return "plan";
+    case ConsoleStep::Treat:
+      return "treat";
+  }
+  return "?";
 }
 
 bool bigButton(const char* label, bool enabled, const ImVec4* colour = nullptr, const ImVec4* hover = nullptr,
@@ -109,6 +127,8 @@ void Console::openScan(ScanOutcome scan) {
   m_message = m_scan->summary;
   m_messageIsError = false;
   m_viewDirty = true;
+  m_planStep.clearPlan("a new scan was opened");
+  m_overlayDirty = true;
 }
 
 void Console::recordControl(const std::string& name) {
@@ -120,7 +140,8 @@ void Console::recordControl(const std::string& name) {
 void Console::stop() {
   const bool running = m_runner.status().running;
   m_runner.cancel();
-  m_message = running ? "STOP: the running task was asked to stop (the robot stops)" : "STOP: nothing was running";
+  m_message = running ? "STOP: the running " + m_runner.status().name + " was asked to stop (the robot stops)"
+                      : "STOP: nothing was running";
   m_messageIsError = false;
 }
 
@@ -176,16 +197,150 @@ void Console::pickUpResults(render::Window& window) {
     if (status.failed) {
       m_message = status.error;
       m_messageIsError = true;
-    } else if (m_pending) {
+    } else if (status.name == "scan" && m_pending) {
       openScan(std::move(*m_pending));
       m_pending.reset();
       m_step = ConsoleStep::Clean;
       if (auto ok = window.makeCurrent(); !ok) m_message = ok.error().message;
       showCloud(true);
       return;
+    } else if (status.name == "plan" && m_pendingPlan) {
+      m_planStep.setPlan(std::move(m_pendingPlan->plan), m_pendingPlan->laser, m_pendingPlan->pattern);
+      char line[160];
+      std::snprintf(line, sizeof line, "planned %zu shots (%zu reachable), Phi %.1f %% in %.1f s",
+                    shotCount(*m_planStep.plan(), false), shotCount(*m_planStep.plan(), true),
+                    100 * m_planStep.plan()->coverage.coveredFraction, m_pendingPlan->seconds);
+      m_message = line;
+      m_messageIsError = false;
+      m_pendingPlan.reset();
+      m_overlayDirty = true;
+    } else if (!status.lines.empty()) {
+      m_message = status.lines.back();
+      m_messageIsError = false;
     }
+    m_pending.reset();
+    m_pendingPlan.reset();
   }
   if (m_viewDirty) showCloud(m_view.empty());
+}
+
+void Console::checkPlanStillValid() {
+  if (!m_planStep.plan()) return;
+  if (m_clean.kept() != m_plannedKept || m_selected != m_plannedSelected) {
+    m_planStep.clearPlan("the points or the selected regions changed since it was made");
+    m_overlayDirty = true;
+  }
+}
+
+void Console::updateOverlay() {
+  std::size_t visited = 0;
+  if (m_dryRun && m_runner.status().name == "dry_run") visited = m_dryRun->visited.load();
+  std::optional<std::size_t> tool = m_planStep.advanceAnimation(ImGui::GetIO().DeltaTime);
+  if (!m_planStep.animate && visited > 0 && m_planStep.plan()) {
+    // The tool at the last shot the dry run reached (counted over reachable shots; find it in plan order).
+    std::size_t reachable = 0, index = 0;
+    for (const RegionPlan& r : m_planStep.plan()->regions) {
+      for (const PlannedShot& shot : r.shots) {
+        if (shot.joints && ++reachable == visited) tool = index;
+        ++index;
+      }
+    }
+  }
+  if (!m_overlayDirty && visited == m_overlayVisited && tool == m_overlayTool) return;
+  m_overlayDirty = false;
+  m_overlayVisited = visited;
+  m_overlayTool = tool;
+  TriangleMesh mesh;
+  if (m_planStep.plan() && m_planStep.showShots && (m_step == ConsoleStep::Plan || m_step == ConsoleStep::Treat)) {
+    mesh = planPreviewMesh(*m_planStep.plan(), m_planStep.plannedLaser().spotDiameter, visited, tool);
+  }
+  if (auto ok = m_view.setOverlay(mesh); !ok) {
+    m_message = "3D view: " + ok.error().message;
+    m_messageIsError = true;
+  }
+}
+
+void Console::startPlan() {
+  if (!m_scan || !m_scan->regions) return;
+  auto laser = laserParamsOf(m_planStep.settings, m_params.config.laser.limits);
+  if (!laser) {
+    m_message = laser.error().message;
+    m_messageIsError = true;
+    return;
+  }
+  std::vector<FaceRegion> regions;
+  for (FaceRegion r : kFaceRegions) {
+    if (m_selected[static_cast<std::size_t>(r)] && m_keptCounts[static_cast<std::size_t>(r)] > 0) regions.push_back(r);
+  }
+  ShotPlanParams params;
+  params.layout.pattern = m_planStep.settings.pattern;
+  params.layout.spotDiameter = laser->spotDiameter;
+  params.repetitionRate = laser->repetitionRate;
+  params.tool.T_E_L = m_params.config.endEffector.T_E_L;
+  params.tool.standoff = m_params.config.safety.standoff;
+  auto pending = std::make_shared<PlanOutcome>();
+  pending->laser = *laser;
+  pending->pattern = params.layout.pattern;
+  auto points = std::make_shared<std::vector<SurfacePoint>>(m_shown.points);
+  auto labels = std::make_shared<std::vector<FaceRegion>>(m_shownLabels);
+  const bool started = m_runner.start(
+      "plan",
+      [pending, points, labels, regions, params](const TaskRunner::Progress& progress,
+                                                 const std::atomic<bool>&) -> Expected<void> {
+        progress("planning " + std::to_string(regions.size()) + " regions (" + toString(params.layout.pattern) + ")");
+        const auto start = Clock::now();
+        auto plan = planShots(*points, *labels, regions, params);
+        if (!plan) return tl::unexpected(plan.error());
+        pending->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        pending->plan = std::move(*plan);
+        for (const RegionPlan& r : pending->plan.regions) {
+          char line[160];
+          if (r.error) {
+            std::snprintf(line, sizeof line, "%s: %s", r.name.c_str(), r.error->message.c_str());
+          } else {
+            std::snprintf(line, sizeof line, "%s: %zu shots, Phi %.1f %%, %zu unreachable", r.name.c_str(),
+                          r.shots.size(), 100 * r.coverage.coveredFraction, r.unreachable);
+          }
+          progress(line);
+        }
+        return {};
+      });
+  if (!started) {
+    m_message = "a task is running: wait for it or press STOP";
+    m_messageIsError = true;
+    return;
+  }
+  m_pendingPlan = pending;
+  m_plannedKept = m_clean.kept();
+  m_plannedSelected = m_selected;
+  m_message = "planning...";
+  m_messageIsError = false;
+}
+
+void Console::startDryRun() {
+  if (!m_planStep.plan()) return;
+  auto progress = std::make_shared<DryRunProgress>();
+  auto plan = std::make_shared<ShotPlan>(*m_planStep.plan());
+  DryRunParams params;
+  params.config = m_params.config;
+  params.toolSpeed = m_planStep.plannedLaser().maxToolSpeed();
+  const bool started = m_runner.start(
+      "dry_run",
+      [progress, plan, params](const TaskRunner::Progress& line, const std::atomic<bool>& cancel) -> Expected<void> {
+        auto summary = runDryRun(*plan, params, line, *progress, cancel);
+        if (!summary) return tl::unexpected(summary.error());
+        return {};
+      });
+  if (!started) {
+    m_message = "a task is running: wait for it or press STOP";
+    m_messageIsError = true;
+    return;
+  }
+  m_dryRun = progress;
+  m_step = ConsoleStep::Treat;
+  m_overlayDirty = true;
+  m_message = "dry run started: the robot follows the plan, the laser stays disarmed";
+  m_messageIsError = false;
 }
 
 void Console::showCloud(bool refit) {
@@ -200,7 +355,8 @@ void Console::showCloud(bool refit) {
   m_shown.hasNormals = m_scan->cloud.hasNormals;
   m_shown.hasColors = m_scan->cloud.hasColors;
   m_shownToScan.clear();
-  std::vector<FaceRegion> labels;
+  m_shownLabels.clear();
+  std::vector<FaceRegion>& labels = m_shownLabels;
   m_keptCounts.fill(0);
   for (std::size_t i = 0; i < m_scan->cloud.size(); ++i) {
     if (i < kept.size() && kept[i] == 0) continue;
@@ -250,7 +406,11 @@ void Console::frame(render::Window& window) {
     }
     if (m_viewDirty) showCloud(false);
   }
+  checkPlanStillValid();
+  updateOverlay();
   drawViewButtons(viewLeft, viewTop, viewWidth);
+  drawStartStop(viewLeft, viewTop, viewWidth, viewHeight);
+  if (m_step == ConsoleStep::Plan || m_step == ConsoleStep::Treat) drawPlanFigures(viewLeft, viewTop);
   drawStatusBar(height - kStatusHeight, width, kStatusHeight);
   if (auto ok = m_view.frame(window, viewLeft, viewTop, viewWidth, viewHeight); !ok) {
     m_message = "3D view: " + ok.error().message;
@@ -273,24 +433,31 @@ void Console::drawSidebar(float width, float height) {
                    ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings);
   ImGui::TextUnformatted("SkinLaser Console");
   ImGui::Separator();
-  const float third = (ImGui::GetContentRegionAvail().x - 2.0f * ImGui::GetStyle().ItemSpacing.x) / 3.0f;
-  auto stepButton = [&](const char* label, ConsoleStep step) {
+  const float spacing = ImGui::GetStyle().ItemSpacing.x;
+  const float third = (ImGui::GetContentRegionAvail().x - 2.0f * spacing) / 3.0f;
+  auto stepButton = [&](const char* label, ConsoleStep step, float w) {
     const bool current = m_step == step;
     if (current) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
-    if (ImGui::Button(label, ImVec2(third, kButtonHeight))) m_step = step;
-    recordControl(step == ConsoleStep::Scan ? "step_scan" : step == ConsoleStep::Clean ? "step_clean" : "step_regions");
+    if (ImGui::Button(label, ImVec2(w, kButtonHeight))) {
+      m_step = step;
+      m_overlayDirty = true;
+    }
+    recordControl(std::string("step_") + stepName(step));
     if (current) ImGui::PopStyleColor();
   };
-  stepButton("1 Scan", ConsoleStep::Scan);
+  stepButton("1 Scan", ConsoleStep::Scan, third);
   ImGui::SameLine();
-  stepButton("2 Clean", ConsoleStep::Clean);
+  stepButton("2 Clean", ConsoleStep::Clean, third);
   ImGui::SameLine();
-  stepButton("3 Regions", ConsoleStep::Regions);
+  stepButton("3 Regions", ConsoleStep::Regions, third);
+  const float half = 0.5f * (ImGui::GetContentRegionAvail().x - spacing);
+  stepButton("4 Plan", ConsoleStep::Plan, half);
+  ImGui::SameLine();
+  stepButton("5 Treat", ConsoleStep::Treat, half);
   ImGui::Separator();
 
-  // The step's panel, above START and STOP, which stay at the bottom.
-  const float controls = kButtonHeight + 16.0f + 2.0f * ImGui::GetTextLineHeightWithSpacing() + 40.0f;
-  ImGui::BeginChild("panel", ImVec2(0, std::max(100.0f, ImGui::GetContentRegionAvail().y - controls)));
+  // The step's panel fills the rest (START and STOP are over the 3D view).
+  ImGui::BeginChild("panel", ImVec2(0, 0));
   if (m_step == ConsoleStep::Scan) drawScanPanel();
   if (m_step == ConsoleStep::Clean) {
     if (!m_scan) {
@@ -300,22 +467,51 @@ void Console::drawSidebar(float width, float height) {
     }
   }
   if (m_step == ConsoleStep::Regions) drawRegionsPanel();
+  if (m_step == ConsoleStep::Plan) drawPlanPanel();
+  if (m_step == ConsoleStep::Treat) drawTreatPanel();
   ImGui::EndChild();
+  ImGui::End();
+}
 
-  ImGui::Separator();
+void Console::drawStartStop(float left, float top, float width, float height) {
+  constexpr float kWide = 230.0f, kTall = 84.0f;
+  const float windowWidth = 2.0f * kWide + 3.0f * 12.0f;
+  ImGui::SetNextWindowPos(ImVec2(left + width - windowWidth - 12.0f, top + height - kTall - 84.0f));
+  ImGui::SetNextWindowSize(ImVec2(windowWidth, kTall + 72.0f));
+  ImGui::SetNextWindowBgAlpha(0.6f);
+  ImGui::Begin("Treatment", nullptr,
+               ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                   ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings);
+  const TaskRunner::Status status = m_runner.status();
+  const bool canStart = m_planStep.plan() && shotCount(*m_planStep.plan(), true) > 0 && !status.running;
   ImGui::PushStyleColor(ImGuiCol_Text, kMutedText);
-  ImGui::TextWrapped("START runs a plan: planning is not in this console yet.");
+  if (canStart) {
+    ImGui::TextUnformatted("START: dry run (laser disarmed)");
+  } else {
+    ImGui::TextUnformatted(status.running ? "START: wait for the task or STOP" : "START needs a plan (step 4)");
+  }
   ImGui::PopStyleColor();
-  const float column = 0.5f * (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x);
-  ImGui::BeginChild("start", ImVec2(column, kButtonHeight + 16.0f));
-  bigButton("START", false, &kGreen, &kGreenHover, kButtonHeight + 16.0f);
+  ImGui::BeginChild("start", ImVec2(kWide, kTall));
+  if (bigButton("START", canStart, &kGreen, &kGreenHover, kTall)) startDryRun();
   recordControl("start");
   ImGui::EndChild();
   ImGui::SameLine();
-  ImGui::BeginChild("stop", ImVec2(column, kButtonHeight + 16.0f));
-  if (bigButton("STOP", true, &kRed, &kRedHover, kButtonHeight + 16.0f)) stop();
+  ImGui::BeginChild("stop", ImVec2(kWide, kTall));
+  if (bigButton("STOP", true, &kRed, &kRedHover, kTall)) stop();
   recordControl("stop");
   ImGui::EndChild();
+  ImGui::End();
+}
+
+void Console::drawPlanFigures(float left, float top) {
+  if (!m_planStep.plan()) return;
+  ImGui::SetNextWindowPos(ImVec2(left + 12.0f, top + 12.0f));
+  ImGui::SetNextWindowBgAlpha(0.6f);
+  ImGui::Begin("Plan figures", nullptr,
+               ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                   ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoInputs);
+  m_planStep.drawFigures();
   ImGui::End();
 }
 
@@ -329,19 +525,21 @@ void Console::drawScanPanel() {
   recordControl("start_scan");
   if (bigButton("Cancel scan", scanning)) stop();
   recordControl("cancel_scan");
-  if (status.generation > 0) {
-    ImGui::Separator();
-    ImGui::TextUnformatted(status.running ? "Progress" : (status.failed ? "Scan failed" : "Scan finished"));
-    ImGui::BeginChild("progress", ImVec2(0, 0), true);
-    for (const std::string& line : status.lines) ImGui::TextWrapped("%s", line.c_str());
-    if (status.failed) {
-      ImGui::PushStyleColor(ImGuiCol_Text, kErrorText);
-      ImGui::TextWrapped("%s", status.error.c_str());
-      ImGui::PopStyleColor();
-    }
-    if (status.running) ImGui::SetScrollHereY(1.0f);
-    ImGui::EndChild();
+  if (status.name == "scan") drawTaskLog(status, "Scan");
+}
+
+void Console::drawTaskLog(const TaskRunner::Status& status, const char* what) {
+  ImGui::Separator();
+  ImGui::Text("%s %s", what, status.running ? "running" : (status.failed ? "failed" : "finished"));
+  ImGui::BeginChild("progress", ImVec2(0, 0), true);
+  for (const std::string& line : status.lines) ImGui::TextWrapped("%s", line.c_str());
+  if (status.failed) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kErrorText);
+    ImGui::TextWrapped("%s", status.error.c_str());
+    ImGui::PopStyleColor();
   }
+  if (status.running) ImGui::SetScrollHereY(1.0f);
+  ImGui::EndChild();
 }
 
 void Console::drawRegionsPanel() {
@@ -349,8 +547,7 @@ void Console::drawRegionsPanel() {
     ImGui::TextWrapped("Scan a face first: its seven regions come from the frontal view's landmarks.");
     return;
   }
-  if (ImGui::Checkbox("Colour by region", &m_colourByRegion)) m_viewDirty = true;
-  ImGui::TextWrapped("Tap a region to select or deselect it.");
+  if (ImGui::Checkbox("Colour by region (tap one to select it or not)", &m_colourByRegion)) m_viewDirty = true;
   const SegmentationResult& seg = *m_scan->regions;
   for (FaceRegion r : kFaceRegions) {
     const auto k = static_cast<std::size_t>(r);
@@ -366,7 +563,7 @@ void Console::drawRegionsPanel() {
     std::snprintf(label, sizeof label, "%s %s  (%zu points)", m_selected[k] ? "[x]" : "[ ]", toString(r),
                   m_keptCounts[k]);
     if (!usable) ImGui::BeginDisabled();
-    if (ImGui::Button(label, ImVec2(-1.0f, kButtonHeight - 8.0f)) && usable) {
+    if (ImGui::Button(label, ImVec2(-1.0f, 52.0f)) && usable) {
       m_selected[k] = !m_selected[k];
       m_viewDirty = true;
     }
@@ -379,6 +576,52 @@ void Console::drawRegionsPanel() {
       ImGui::PopStyleColor();
     }
     ImGui::PopID();
+  }
+}
+
+void Console::drawPlanPanel() {
+  if (!m_scan || !m_scan->regions) {
+    ImGui::TextWrapped("Scan a face and select regions first.");
+    return;
+  }
+  const TaskRunner::Status status = m_runner.status();
+  std::size_t selected = 0;
+  for (FaceRegion r : kFaceRegions) {
+    const auto k = static_cast<std::size_t>(r);
+    selected += m_selected[k] && m_keptCounts[k] > 0;
+  }
+  const bool canPlan = selected > 0 && !status.running;
+  const std::string why = status.running ? "A task is running." : selected == 0 ? "Select a region (step 3)." : "";
+  const PlanStep::Action action = m_planStep.drawPanel(m_params.config.laser.limits, canPlan, why,
+                                                       [this](const std::string& name) { recordControl(name); });
+  if (action == PlanStep::Action::Plan) startPlan();
+  if (action == PlanStep::Action::SettingsChanged) {
+    m_planStep.clearPlan("the laser settings changed since it was made");
+    m_overlayDirty = true;
+  }
+  if (action == PlanStep::Action::PreviewChanged) m_overlayDirty = true;
+  if (status.name == "plan" && (status.running || status.failed)) drawTaskLog(status, "Planning");
+}
+
+void Console::drawTreatPanel() {
+  const TaskRunner::Status status = m_runner.status();
+  if (!m_planStep.plan()) {
+    ImGui::TextWrapped("No plan: %s. Make one in step 4.", m_planStep.noPlanReason().c_str());
+  } else {
+    const ShotPlan& plan = *m_planStep.plan();
+    const LaserParams& laser = m_planStep.plannedLaser();
+    ImGui::TextWrapped("Plan: %zu shots in %zu regions, spot %.1f mm, %.0f mJ, %.0f Hz, %.2f J/cm2.",
+                       shotCount(plan, false), plan.regions.size(), 1e3 * laser.spotDiameter, 1e3 * laser.pulseEnergy,
+                       laser.repetitionRate, laser.fluenceJPerCm2());
+    ImGui::PushStyleColor(ImGuiCol_Text, kMutedText);
+    ImGui::TextWrapped(
+        "No treatment executive yet: START runs the plan on the robot as a dry run. The laser is never armed; "
+        "visited shots turn orange.");
+    ImGui::PopStyleColor();
+  }
+  if (m_dryRun && status.name == "dry_run") {
+    ImGui::Text("Shots reached: %zu of %zu", m_dryRun->visited.load(), m_dryRun->total.load());
+    drawTaskLog(status, "Dry run");
   }
 }
 
@@ -414,8 +657,13 @@ void Console::drawStatusBar(float top, float width, float height) {
                ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings);
   const TaskRunner::Status status = m_runner.status();
-  const char* robot = status.running && status.name == "scan" ? "scanning" : "idle (connects for a scan)";
-  ImGui::Text("Robot: %s   |   Laser: disarmed   |", robot);
+  std::string robot = "idle (connects for a task)";
+  if (status.running && status.name == "scan") robot = "scanning";
+  if (status.running && status.name == "dry_run" && m_dryRun) {
+    robot =
+        "dry run, shot " + std::to_string(m_dryRun->visited.load()) + " of " + std::to_string(m_dryRun->total.load());
+  }
+  ImGui::Text("Robot: %s   |   Laser: disarmed   |", robot.c_str());
   ImGui::SameLine();
   if (!m_message.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, m_messageIsError ? kErrorText : kMutedText);
@@ -428,7 +676,7 @@ void Console::drawStatusBar(float top, float width, float height) {
 std::string Console::describeState() const {
   std::ostringstream s;
   const TaskRunner::Status status = m_runner.status();
-  s << "step " << (m_step == ConsoleStep::Scan ? "scan" : m_step == ConsoleStep::Clean ? "clean" : "regions") << "\n";
+  s << "step " << stepName(m_step) << "\n";
   s << "task " << (status.generation == 0 ? "none" : status.name) << " "
     << (status.running    ? "running"
         : status.failed   ? "failed"
@@ -449,6 +697,27 @@ std::string Console::describeState() const {
       s << "\n";
     }
   }
+  {
+    const PlanSettings& p = m_planStep.settings;
+    const auto laser = laserParamsOf(p, m_params.config.laser.limits);
+    LaserParams shown;
+    shown.spotDiameter = p.spotDiameter;
+    shown.pulseEnergy = p.pulseEnergy;
+    shown.repetitionRate = p.repetitionRate;
+    s << "settings pattern " << toString(p.pattern) << " spot_mm " << 1e3 * p.spotDiameter << " energy_mj "
+      << 1e3 * p.pulseEnergy << " rate_hz " << p.repetitionRate << " fluence_j_cm2 " << shown.fluenceJPerCm2()
+      << " valid " << (laser ? 1 : 0) << "\n";
+    if (!laser) s << "settings_refused " << laser.error().message << "\n";
+  }
+  if (const auto& plan = m_planStep.plan()) {
+    s << "plan shots " << shotCount(*plan, false) << " reachable " << shotCount(*plan, true) << " phi "
+      << plan->coverage.coveredFraction << " overlap " << plan->coverage.overlapFraction << " regions";
+    for (const RegionPlan& r : plan->regions) s << " " << r.name << ":" << r.shots.size();
+    s << "\n";
+  } else {
+    s << "plan none " << m_planStep.noPlanReason() << "\n";
+  }
+  if (m_dryRun) s << "dry_run visited " << m_dryRun->visited.load() << " of " << m_dryRun->total.load() << "\n";
   for (const auto& [name, r] : m_controls) {
     s << "control " << name << " " << r[0] << " " << r[1] << " " << r[2] << " " << r[3] << "\n";
   }

@@ -13,9 +13,11 @@
 
 #include "gui/clean_tool.hpp"
 #include "gui/cloud_view.hpp"
+#include "gui/plan_step.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/face_regions.hpp"
 #include "render/window.hpp"
+#include "worker/dry_run_task.hpp"
 #include "worker/task_runner.hpp"
 
 namespace skinlaser::app {
@@ -37,7 +39,15 @@ struct ScanOutcome {
   std::string summary;
 };
 
-enum class ConsoleStep { Scan, Clean, Regions };
+/// What the plan task leaves for the UI.
+struct PlanOutcome {
+  ShotPlan plan;
+  LaserParams laser;
+  ShotPattern pattern = ShotPattern::Hex;
+  double seconds = 0;
+};
+
+enum class ConsoleStep { Scan, Clean, Regions, Plan, Treat };
 
 class Console {
  public:
@@ -54,9 +64,20 @@ class Console {
   void drawSidebar(float width, float height);
   void drawScanPanel();
   void drawRegionsPanel();
+  void drawPlanPanel();
+  void drawTreatPanel();
+  void drawTaskLog(const TaskRunner::Status& status, const char* what);
+  void startPlan();
+  void startDryRun();
+  /// Drops the plan when the points or the regions it was made for changed.
+  void checkPlanStillValid();
+  void updateOverlay();
   void openScan(ScanOutcome scan);
   void drawStatusBar(float top, float width, float height);
   void drawViewButtons(float left, float top, float width);
+  /// START and STOP, always on screen, at the bottom right of the 3D view.
+  void drawStartStop(float left, float top, float width, float height);
+  void drawPlanFigures(float left, float top);
   void startScan();
   void pickUpResults(render::Window& window);
   void showCloud(bool refit);
@@ -66,17 +87,26 @@ class Console {
   ConsoleParams m_params;
   TaskRunner m_runner;
   std::shared_ptr<ScanOutcome> m_pending;  ///< written by the task; taken by the UI
-  std::optional<ScanOutcome> m_scan;       ///< the scan the console shows
+  std::shared_ptr<PlanOutcome> m_pendingPlan;
+  std::shared_ptr<DryRunProgress> m_dryRun;  ///< shots the dry run reached (read while it runs)
+  std::optional<ScanOutcome> m_scan;         ///< the scan the console shows
   std::uint64_t m_pickedGeneration = 0;
   CloudView m_view;
   CleanTool m_clean;
   Cloud m_shown;                              ///< the scan's kept points, as drawn
   std::vector<std::size_t> m_shownToScan;     ///< their indices in the scan
+  std::vector<FaceRegion> m_shownLabels;      ///< their regions (when the scan has regions)
   std::array<std::size_t, 8> m_keptCounts{};  ///< kept points per region
   ConsoleStep m_step = ConsoleStep::Scan;
   bool m_colourByRegion = true;
   std::array<bool, 8> m_selected{};  ///< by FaceRegion value
   bool m_viewDirty = false;
+  PlanStep m_planStep;
+  std::vector<std::uint8_t> m_plannedKept;  ///< the clean mask and regions the plan was made for
+  std::array<bool, 8> m_plannedSelected{};
+  bool m_overlayDirty = false;
+  std::size_t m_overlayVisited = 0;
+  std::optional<std::size_t> m_overlayTool;
   std::string m_message;  ///< the last error or notice for the status bar
   bool m_messageIsError = false;
   std::map<std::string, std::array<int, 4>> m_controls;  ///< name -> x, y, width, height (px)

@@ -22,7 +22,7 @@ void colourByRegion(Cloud& cloud, std::span<const FaceRegion> labels, const std:
     }
     const Rgb r = regionColour(labels[i]);
     for (std::size_t j = 0; j < 3; ++j) {
-      c[j] = selected[k] ? r[j] : static_cast<std::uint8_t>(0.5 * r[j] + 0.25 * c[j]);
+      c[j] = selected[k] ? r[j] : static_cast<std::uint8_t>(0.2 * r[j] + 0.8 * c[j]);
     }
   }
 }

@@ -11,8 +11,8 @@ namespace skinlaser::app {
 /// One distinct colour per region (FaceRegion::None: grey).
 Rgb regionColour(FaceRegion region);
 
-/// Points of a selected region take its colour; of an unselected region, its colour dimmed by half over
-/// the skin's; unlabelled points keep the skin's colour, darkened. `selected` is indexed by FaceRegion.
+/// Points of a selected region take its colour; of an unselected region, the skin's colour with a fifth of
+/// the region's; unlabelled points keep the skin's colour, darkened. `selected` is indexed by FaceRegion.
 void colourByRegion(Cloud& cloud, std::span<const FaceRegion> labels, const std::array<bool, 8>& selected);
 
 }  // namespace skinlaser::app

@@ -1,7 +1,9 @@
 // `skinlaser gui` in a real window under Xvfb, with the simulated cell the console starts itself, driven by
 // synthetic clicks (xdotool) as an operator's taps: start the scan, watch it run, lasso-delete the top of
-// the head and undo it, see the seven regions, deselect one, press STOP, close. Checked through the console's state
-// file (its step, task, regions and where each control is on screen); screenshots of every step go to test-output/gui/.
+// the head and undo it, see the seven regions and keep two, have a too-small spot refused, plan, preview
+// with the tool animated, START the dry run, STOP it, close. Checked through the console's state file (its
+// step, task, regions, settings, plan and where each control is on screen); screenshots of every step go
+// to test-output/gui/.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -116,7 +118,7 @@ void screenshot(const std::string& name) {
 
 }  // namespace
 
-TEST(GuiConsole, ScanRegionsAndStopUnderXvfb) {
+TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
   VirtualDisplay display;
   ASSERT_TRUE(display.ready()) << "Xvfb did not start";
   ::setenv("DISPLAY", display.name().c_str(), 1);
@@ -188,22 +190,91 @@ TEST(GuiConsole, ScanRegionsAndStopUnderXvfb) {
   EXPECT_NE(s["selected"].find("left_cheek"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(s["scan"] + "/cloud.ply")) << s["scan"];
 
-  // A tap deselects the left cheek; the other six stay selected.
-  ASSERT_TRUE(tap(state, "region_left_cheek")) << readFile(state);
-  const auto deadline = std::chrono::steady_clock::now() + 20s;
-  while (std::chrono::steady_clock::now() < deadline &&
-         parseState(readFile(state))["selected"].find("left_cheek") != std::string::npos) {
-    std::this_thread::sleep_for(200ms);
+  // Taps deselect five regions: the nose and the upper lip stay selected.
+  for (const char* region : {"left_cheek", "left_jaw", "right_cheek", "right_jaw", "forehead"}) {
+    ASSERT_TRUE(tap(state, std::string("region_") + region)) << readFile(state);
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (std::chrono::steady_clock::now() < deadline &&
+           parseState(readFile(state))["selected"].find(region) != std::string::npos) {
+      std::this_thread::sleep_for(200ms);
+    }
   }
   s = parseState(readFile(state));
-  EXPECT_EQ(s["selected"].find("left_cheek"), std::string::npos) << s["selected"];
-  EXPECT_NE(s["selected"].find("right_cheek"), std::string::npos) << s["selected"];
-  screenshot("06_left_cheek_deselected");
+  EXPECT_EQ(s["selected"], "nose upper_lip") << s["selected"];
+  screenshot("06_two_regions_selected");
 
-  // STOP is always there and answers; the window then closes on SIGTERM with status 0.
+  // Plan: a spot too small for 600 mJ is refused with the fluence as the reason; back at 4 mm it plans.
+  ASSERT_TRUE(tap(state, "step_plan")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "step", "plan", 20s)) << readFile(state);
+  EXPECT_TRUE(waitForState(state, "settings", "valid 1", 10s)) << readFile(state);
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(tap(state, "spot_minus")) << readFile(state);
+    std::this_thread::sleep_for(400ms);
+  }
+  EXPECT_TRUE(waitForState(state, "settings", "spot_mm 2.5 ", 10s)) << readFile(state);
+  s = parseState(readFile(state));
+  EXPECT_NE(s["settings"].find("valid 0"), std::string::npos) << s["settings"];
+  EXPECT_NE(s["settings_refused"].find("fluence"), std::string::npos) << s["settings_refused"];
+  screenshot("07_settings_refused");
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(tap(state, "spot_plus")) << readFile(state);
+    std::this_thread::sleep_for(400ms);
+  }
+  ASSERT_TRUE(waitForState(state, "settings", "spot_mm 4 ", 10s)) << readFile(state);
+  EXPECT_TRUE(waitForState(state, "settings", "valid 1", 10s)) << readFile(state);
+  ASSERT_TRUE(tap(state, "make_plan")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "task", "plan done", 300s)) << readFile(state) << gui.output();
+  ASSERT_TRUE(waitForState(state, "plan", "shots", 10s)) << readFile(state);
+  s = parseState(readFile(state));
+  {
+    std::istringstream plan(s["plan"]);  // "shots N reachable M phi F overlap O regions nose:n upper_lip:u"
+    std::string word;
+    long shots = 0, reachable = 0;
+    double phi = 0, overlap = 1;
+    plan >> word >> shots >> word >> reachable >> word >> phi >> word >> overlap;
+    EXPECT_GT(shots, 30) << s["plan"];
+    EXPECT_EQ(reachable, shots) << s["plan"];
+    EXPECT_GT(phi, 0.4) << s["plan"];  // the nose and the upper lip, jointly (hex, 4 mm, disks inside)
+    EXPECT_LT(overlap, 1e-6) << s["plan"];
+    EXPECT_NE(s["plan"].find("nose:"), std::string::npos) << s["plan"];
+    EXPECT_NE(s["plan"].find("upper_lip:"), std::string::npos) << s["plan"];
+    EXPECT_EQ(s["plan"].find("forehead"), std::string::npos) << s["plan"];
+  }
+  ASSERT_TRUE(tap(state, "animate_tool")) << readFile(state);
+  std::this_thread::sleep_for(1500ms);
+  screenshot("08_plan_preview");
+
+  // Treat: START runs the plan on the simulated robot with the laser disarmed; STOP stops it.
+  ASSERT_TRUE(tap(state, "start")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "task", "dry_run running", 20s)) << readFile(state);
+  EXPECT_TRUE(waitForState(state, "step", "treat", 10s)) << readFile(state);
+  const auto visitedDeadline = std::chrono::steady_clock::now() + 180s;
+  long visited = 0;
+  while (std::chrono::steady_clock::now() < visitedDeadline && visited < 5) {
+    std::istringstream in(parseState(readFile(state))["dry_run"]);  // "visited K of N"
+    std::string word;
+    in >> word >> visited;
+    std::this_thread::sleep_for(200ms);
+  }
+  EXPECT_GE(visited, 5) << readFile(state) << gui.output();
+  screenshot("09_dry_run");
+
+  // STOP is always there and answers: the dry run ends, cancelled, and the robot stands.
   ASSERT_TRUE(tap(state, "stop"));
-  EXPECT_TRUE(waitForState(state, "message", "STOP", 20s)) << readFile(state);
-  screenshot("07_stop");
+  EXPECT_TRUE(waitForState(state, "task", "dry_run failed", 60s)) << readFile(state);
+  EXPECT_TRUE(waitForState(state, "error", "stopped by the operator", 10s)) << readFile(state);
+  EXPECT_TRUE(waitForState(state, "message", "stopped by the operator", 10s)) << readFile(state);
+  std::istringstream stopped(parseState(readFile(state))["dry_run"]);
+  std::string word;
+  long visitedAtStop = 0, planned = 0;
+  stopped >> word >> visitedAtStop >> word >> planned;
+  EXPECT_LT(visitedAtStop, planned) << "STOP came after the dry run had ended";
+  std::this_thread::sleep_for(2s);
+  std::istringstream later(parseState(readFile(state))["dry_run"]);
+  long visitedLater = 0;
+  later >> word >> visitedLater;
+  EXPECT_EQ(visitedLater, visitedAtStop) << "the robot went on after STOP";
+  screenshot("10_stopped");
   gui.signal(SIGTERM);
   EXPECT_EQ(gui.wait(60s), 0) << gui.output();
 

@@ -1,0 +1,44 @@
+#pragma once
+// The dry run of a plan on the cell's robot (the treatment executive's motion without the laser): the
+// laser is never armed and no pulse is requested; the tool visits every reachable shot in the plan's order.
+//   1. power on, start the control program;
+//   2. per region: a joint move to the approach pose (the first shot's flange pose backed off along the
+//      skin normal by `approachDistance`), a linear move down to the first shot, then shot to shot in
+//      linear moves at no more than the plan's tool speed bound (spot * repetition rate); after the last
+//      shot, a linear move back out along its normal;
+//   3. a joint move to the scan's start pose, stop the program.
+// Each shot reached is counted (`visited`, read by the UI while it runs) with the flange's measured
+// distance to its planned position. `cancel` stops the robot (stopL) and ends the program; so does any
+// error. The UI never calls this on its own thread.
+#include <atomic>
+#include <functional>
+#include <string>
+
+#include "pipeline/cell_config.hpp"
+#include "pipeline/shot_plan.hpp"
+
+namespace skinlaser::app {
+
+struct DryRunParams {
+  CellConfig config;  ///< robot (sim.port_offset reaches the simulator), scan.start_joints_rad, joint speeds
+  double approachDistance = 0.05;  ///< m, along the outward normal before the first and after the last shot
+  double toolSpeed = 0.04;         ///< m/s between shots (the plan's maxToolSpeed; lower is allowed)
+  double toolAcceleration = 0.5;   ///< m/s^2
+};
+
+struct DryRunProgress {
+  std::atomic<std::size_t> visited{0};  ///< shots reached so far, over all regions in plan order
+  std::atomic<std::size_t> total{0};    ///< reachable shots the run will visit
+};
+
+struct DryRunSummary {
+  std::size_t visited = 0, skippedUnreachable = 0;
+  double maxPositionError = 0;  ///< m, the measured flange vs its planned pose at the shots
+  double seconds = 0;
+};
+
+Expected<DryRunSummary> runDryRun(const ShotPlan& plan, const DryRunParams& params,
+                                  const std::function<void(const std::string&)>& progressLine, DryRunProgress& progress,
+                                  const std::atomic<bool>& cancel);
+
+}  // namespace skinlaser::app

@@ -1,0 +1,100 @@
+#include "render/plan_markers.hpp"
+
+#include <cmath>
+
+namespace skinlaser::render {
+
+namespace {
+
+constexpr float kTwoPi = 6.28318530717958647692f;
+
+/// Two unit vectors that make a right-handed frame with n.
+void tangents(const Eigen::Vector3f& n, Eigen::Vector3f& u, Eigen::Vector3f& v) {
+  const Eigen::Vector3f helper = std::abs(n.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
+  u = n.cross(helper).normalized();
+  v = n.cross(u);
+}
+
+std::uint32_t addVertex(TriangleMesh& mesh, const Eigen::Vector3f& x, const Eigen::Vector3f& n, Rgb colour) {
+  mesh.vertices.push_back(x);
+  mesh.normals.push_back(n);
+  mesh.colors.push_back(colour);
+  return static_cast<std::uint32_t>(mesh.vertices.size() - 1);
+}
+
+Eigen::Vector3f unitOr(const Eigen::Vector3f& n, const Eigen::Vector3f& fallback) {
+  const float length = n.norm();
+  return length > 1e-6f && std::isfinite(length) ? Eigen::Vector3f(n / length) : fallback;
+}
+
+}  // namespace
+
+void appendShotDisks(TriangleMesh& mesh, std::span<const ShotMarker> shots, float diameter,
+                     const PlanMarkerStyle& style) {
+  const int segments = std::max(3, style.diskSegments);
+  for (const ShotMarker& shot : shots) {
+    if (!shot.position.allFinite()) continue;
+    const Eigen::Vector3f n = unitOr(shot.normal, Eigen::Vector3f::UnitZ());
+    Eigen::Vector3f u, v;
+    tangents(n, u, v);
+    const Eigen::Vector3f centre = shot.position + style.lift * n;
+    const std::uint32_t c = addVertex(mesh, centre, n, shot.colour);
+    for (int k = 0; k < segments; ++k) {
+      const float a = kTwoPi * static_cast<float>(k) / static_cast<float>(segments);
+      addVertex(mesh, centre + 0.5f * diameter * (std::cos(a) * u + std::sin(a) * v), n, shot.colour);
+    }
+    for (int k = 0; k < segments; ++k) {
+      mesh.triangles.push_back(
+          {c, c + 1 + static_cast<std::uint32_t>(k), c + 1 + static_cast<std::uint32_t>((k + 1) % segments)});
+    }
+  }
+}
+
+void appendPathRibbon(TriangleMesh& mesh, std::span<const ShotMarker> shots, const PlanMarkerStyle& style) {
+  for (std::size_t i = 1; i < shots.size(); ++i) {
+    const ShotMarker &a = shots[i - 1], &b = shots[i];
+    if (!a.position.allFinite() || !b.position.allFinite()) continue;
+    const Eigen::Vector3f d = b.position - a.position;
+    if (d.norm() < 1e-6f) continue;
+    const Eigen::Vector3f na = unitOr(a.normal, Eigen::Vector3f::UnitZ());
+    const Eigen::Vector3f nb = unitOr(b.normal, na);
+    const Eigen::Vector3f n = unitOr(na + nb, na);
+    const Eigen::Vector3f side = unitOr(n.cross(d), Eigen::Vector3f::UnitX()) * (0.5f * style.ribbonWidth);
+    // Above the disks, so that the path reads on top of them.
+    const Eigen::Vector3f pa = a.position + 2.0f * style.lift * na, pb = b.position + 2.0f * style.lift * nb;
+    const std::uint32_t k0 = addVertex(mesh, pa - side, n, style.ribbonColour);
+    addVertex(mesh, pa + side, n, style.ribbonColour);
+    addVertex(mesh, pb + side, n, style.ribbonColour);
+    addVertex(mesh, pb - side, n, style.ribbonColour);
+    mesh.triangles.push_back({k0, k0 + 1, k0 + 2});
+    mesh.triangles.push_back({k0, k0 + 2, k0 + 3});
+  }
+}
+
+void appendToolCone(TriangleMesh& mesh, const Eigen::Vector3f& tip, const Eigen::Vector3f& axis, float length,
+                    float radius, Rgb colour, int segments) {
+  if (!tip.allFinite()) return;
+  segments = std::max(3, segments);
+  const Eigen::Vector3f a = unitOr(axis, Eigen::Vector3f::UnitZ());
+  Eigen::Vector3f u, v;
+  tangents(a, u, v);
+  const Eigen::Vector3f base = tip + length * a;
+  const std::uint32_t apex = addVertex(mesh, tip, -a, colour);
+  const std::uint32_t centre = addVertex(mesh, base, a, colour);
+  const std::uint32_t first = static_cast<std::uint32_t>(mesh.vertices.size());
+  for (int k = 0; k < segments; ++k) {
+    const float t = kTwoPi * static_cast<float>(k) / static_cast<float>(segments);
+    const Eigen::Vector3f radial = std::cos(t) * u + std::sin(t) * v;
+    // The side's normal: radial, tilted back towards the tip by the cone's half-angle.
+    const Eigen::Vector3f n = (length * radial - radius * a).normalized();
+    addVertex(mesh, base + radius * radial, n, colour);
+  }
+  for (int k = 0; k < segments; ++k) {
+    const std::uint32_t p = first + static_cast<std::uint32_t>(k);
+    const std::uint32_t q = first + static_cast<std::uint32_t>((k + 1) % segments);
+    mesh.triangles.push_back({apex, q, p});
+    mesh.triangles.push_back({centre, p, q});
+  }
+}
+
+}  // namespace skinlaser::render

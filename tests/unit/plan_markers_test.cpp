@@ -1,0 +1,83 @@
+// The plan preview's geometry (render/plan_markers.hpp): shot disks, the path ribbon, the tool cone.
+#include "render/plan_markers.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+
+namespace skinlaser::render {
+namespace {
+
+TEST(PlanMarkers, DisksLieOnTheSkinWithTheSpotsDiameter) {
+  std::vector<ShotMarker> shots(3);
+  shots[0].position = {0, 0, 0};
+  shots[0].normal = {0, 0, 1};
+  shots[1].position = {0.01f, 0, 0};
+  shots[1].normal = Eigen::Vector3f(1, 0, 1).normalized();
+  shots[2].position = {0.02f, 0.0f, 0.0f};
+  shots[2].normal = {0, 0, -3};  // not unit: normalised
+  shots[2].colour = {255, 0, 0};
+  PlanMarkerStyle style;
+  style.diskSegments = 16;
+  TriangleMesh mesh;
+  appendShotDisks(mesh, shots, 0.004f, style);
+  ASSERT_EQ(mesh.vertices.size(), 3u * 17u);
+  ASSERT_EQ(mesh.triangles.size(), 3u * 16u);
+  ASSERT_TRUE(mesh.hasNormals());
+  ASSERT_TRUE(mesh.hasColors());
+  for (std::size_t s = 0; s < 3; ++s) {
+    const Eigen::Vector3f n = shots[s].normal.normalized();
+    const Eigen::Vector3f centre = mesh.vertices[s * 17];
+    EXPECT_NEAR((centre - shots[s].position).dot(n), style.lift, 1e-7f);
+    for (std::size_t k = 1; k < 17; ++k) {
+      const Eigen::Vector3f r = mesh.vertices[s * 17 + k] - centre;
+      EXPECT_NEAR(r.norm(), 0.002f, 1e-6f);
+      EXPECT_NEAR(r.dot(n), 0.0f, 1e-6f);
+      EXPECT_EQ(mesh.colors[s * 17 + k], shots[s].colour);
+    }
+  }
+  // Each triangle faces along its shot's normal.
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3f a = mesh.vertices[t[0]], b = mesh.vertices[t[1]], c = mesh.vertices[t[2]];
+    EXPECT_GT((b - a).cross(c - a).dot(mesh.normals[t[0]]), 0.0f);
+  }
+}
+
+TEST(PlanMarkers, ARibbonJoinsConsecutiveShotsAndSkipsNonFiniteOnes) {
+  std::vector<ShotMarker> shots(4);
+  shots[0].position = {0, 0, 0};
+  shots[1].position = {0.004f, 0, 0};
+  shots[2].position = {0.004f, std::numeric_limits<float>::quiet_NaN(), 0};
+  shots[3].position = {0.008f, 0, 0};
+  PlanMarkerStyle style;
+  TriangleMesh mesh;
+  appendPathRibbon(mesh, shots, style);
+  ASSERT_EQ(mesh.triangles.size(), 2u);  // only 0 -> 1: the segments touching the NaN shot are dropped
+  ASSERT_EQ(mesh.vertices.size(), 4u);
+  // Across the path (y) the ribbon is ribbonWidth wide; it floats above the disks.
+  EXPECT_NEAR(std::abs(mesh.vertices[1].y() - mesh.vertices[0].y()), style.ribbonWidth, 1e-7f);
+  for (const auto& v : mesh.vertices) EXPECT_NEAR(v.z(), 2 * style.lift, 1e-7f);
+  TriangleMesh disks;
+  appendShotDisks(disks, shots, 0.004f);
+  EXPECT_EQ(disks.vertices.size(), 3u * 17u);  // the NaN shot has no disk
+}
+
+TEST(PlanMarkers, TheToolConeStandsOnTheNormalWithItsTipAtTheFocalPoint) {
+  TriangleMesh mesh;
+  const Eigen::Vector3f tip(0.1f, 0.2f, 0.3f), axis = Eigen::Vector3f(0, 1, 1).normalized();
+  appendToolCone(mesh, tip, axis, 0.06f, 0.008f, {1, 2, 3}, 12);
+  ASSERT_EQ(mesh.vertices.size(), 2u + 12u);
+  ASSERT_EQ(mesh.triangles.size(), 24u);
+  EXPECT_TRUE(mesh.vertices[0].isApprox(tip));
+  EXPECT_TRUE(mesh.vertices[1].isApprox(tip + 0.06f * axis));
+  for (std::size_t k = 2; k < mesh.vertices.size(); ++k) {
+    const Eigen::Vector3f r = mesh.vertices[k] - mesh.vertices[1];
+    EXPECT_NEAR(r.norm(), 0.008f, 1e-6f);
+    EXPECT_NEAR(r.dot(axis), 0.0f, 1e-6f);
+  }
+}
+
+}  // namespace
+}  // namespace skinlaser::render
