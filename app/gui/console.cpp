@@ -700,13 +700,9 @@ std::string Console::describeState() const {
   {
     const PlanSettings& p = m_planStep.settings;
     const auto laser = laserParamsOf(p, m_params.config.laser.limits);
-    LaserParams shown;
-    shown.spotDiameter = p.spotDiameter;
-    shown.pulseEnergy = p.pulseEnergy;
-    shown.repetitionRate = p.repetitionRate;
     s << "settings pattern " << toString(p.pattern) << " spot_mm " << 1e3 * p.spotDiameter << " energy_mj "
-      << 1e3 * p.pulseEnergy << " rate_hz " << p.repetitionRate << " fluence_j_cm2 " << shown.fluenceJPerCm2()
-      << " valid " << (laser ? 1 : 0) << "\n";
+      << 1e3 * p.pulseEnergy << " rate_hz " << p.repetitionRate << " fluence_j_cm2 "
+      << toLaserParams(p).fluenceJPerCm2() << " valid " << (laser ? 1 : 0) << "\n";
     if (!laser) s << "settings_refused " << laser.error().message << "\n";
   }
   if (const auto& plan = m_planStep.plan()) {

@@ -48,12 +48,16 @@ bool stepper(const char* id, const char* label, double& value, double step, doub
 
 }  // namespace
 
-Expected<LaserParams> laserParamsOf(const PlanSettings& settings, const LaserLimits& limits) {
+LaserParams toLaserParams(const PlanSettings& settings) {
   LaserParams p;
   p.spotDiameter = settings.spotDiameter;
   p.pulseEnergy = settings.pulseEnergy;
   p.repetitionRate = settings.repetitionRate;
-  return validate(p, limits);
+  return p;
+}
+
+Expected<LaserParams> laserParamsOf(const PlanSettings& settings, const LaserLimits& limits) {
+  return validate(toLaserParams(settings), limits);
 }
 
 std::size_t shotCount(const ShotPlan& plan, bool reachableOnly) {
@@ -141,11 +145,7 @@ PlanStep::Action PlanStep::drawPanel(const LaserLimits& limits, bool canPlan, co
   if (stepper("rate", "Rate", settings.repetitionRate, 1.0, 1.0, "Hz", record)) action = Action::SettingsChanged;
 
   const auto laser = laserParamsOf(settings, limits);
-  LaserParams shown;
-  shown.spotDiameter = settings.spotDiameter;
-  shown.pulseEnergy = settings.pulseEnergy;
-  shown.repetitionRate = settings.repetitionRate;
-  ImGui::Text("Fluence %.2f J/cm2 (derived)", shown.fluenceJPerCm2());
+  ImGui::Text("Fluence %.2f J/cm2 (derived)", toLaserParams(settings).fluenceJPerCm2());
   if (!laser) {
     ImGui::PushStyleColor(ImGuiCol_Text, kErrorText);
     ImGui::TextWrapped("Refused: %s", laser.error().message.c_str());

@@ -21,6 +21,8 @@ struct PlanSettings {
   double repetitionRate = 10;   ///< Hz
 };
 
+/// The settings as laser parameters, as they are (for the derived figures such as the fluence). Pure.
+LaserParams toLaserParams(const PlanSettings& settings);
 /// The settings as laser parameters, validated against `limits` (the error names the value and why). Pure.
 Expected<LaserParams> laserParamsOf(const PlanSettings& settings, const LaserLimits& limits);
 
