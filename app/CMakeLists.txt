@@ -3,6 +3,7 @@ add_library(skinlaser_app STATIC
   worker/scan_task.cpp
   worker/task_runner.cpp
   worker/dry_run_task.cpp
+  worker/plan_task.cpp
 )
 add_library(skinlaser::app ALIAS skinlaser_app)
 target_include_directories(skinlaser_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -13,7 +14,6 @@ target_link_libraries(skinlaser_app PUBLIC skinlaser::pipeline skinlaser::device
 add_library(skinlaser_console STATIC
   gui/console.cpp
   gui/cloud_view.cpp
-  gui/region_colours.cpp
   gui/clean_tool.cpp
   gui/plan_step.cpp
 )

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "gui/console.hpp"
+#include "gui_command.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/face_landmarks.hpp"
 #include "pipeline/image.hpp"
@@ -21,19 +22,6 @@
 
 namespace skinlaser::app {
 namespace {
-
-struct GuiOptions {
-  std::string configPath;
-  int portOffset = -1;
-  bool noSim = false;
-  std::string workDir = "skinlaser-sessions";
-  std::string cloudPath;
-  std::string modelPath = kDefaultLandmarkModel;
-  std::string screenshot;
-  int frames = 0;
-  std::string stateFile;
-  std::string size = "1280x800";
-};
 
 void writeState(const std::string& path, const std::string& text) {
   if (path.empty()) return;
@@ -45,7 +33,9 @@ void writeState(const std::string& path, const std::string& text) {
   std::filesystem::rename(tmp, path);
 }
 
-void runGui(const GuiOptions& o) {
+}  // namespace
+
+std::optional<std::string> runGui(const GuiOptions& o) {
   ConsoleParams params;
   params.config = defaultCellConfig();
   if (!o.configPath.empty()) {
@@ -66,7 +56,7 @@ void runGui(const GuiOptions& o) {
     throw std::runtime_error("gui: --size must be WIDTHxHEIGHT, at least 640x480: " + o.size);
   }
   auto window = render::Window::create(wp);
-  if (!window) throw std::runtime_error("gui: " + window.error().message);
+  if (!window) return window.error().message;
 
   std::unique_ptr<sim::SimCell> cell;
   if (o.noSim) {
@@ -121,9 +111,8 @@ void runGui(const GuiOptions& o) {
   }
   console.stop();
   writeState(o.stateFile, console.describeState());
+  return std::nullopt;
 }
-
-}  // namespace
 
 void registerGuiCommand(CLI::App& app) {
   auto* cmd =
@@ -140,7 +129,10 @@ void registerGuiCommand(CLI::App& app) {
   cmd->add_option("--screenshot", o->screenshot, "write the window to this PNG at the last frame (with --frames)");
   cmd->add_option("--frames", o->frames, "quit after this many frames (0: when the window is closed)");
   cmd->add_option("--state-file", o->stateFile, "keep the console's state (step, task, regions) in this file");
-  cmd->callback([o] { runGui(*o); });
+  cmd->callback([o] {
+    if (auto noWindow = runGui(*o))
+      throw std::runtime_error("gui: " + *noWindow + " (`skinlaser demo` runs the flow headless)");
+  });
 }
 
 }  // namespace skinlaser::app

@@ -3,14 +3,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
 #include "commands.hpp"
-#include "pipeline/cloud_io.hpp"
-#include "pipeline/face_regions.hpp"
-#include "pipeline/scan_frontal.hpp"
+#include "pipeline/scan_segmentation.hpp"
 
 namespace skinlaser::app {
 namespace {
@@ -21,47 +18,20 @@ struct SegmentOptions {
 
 void runSegment(const SegmentOptions& options) {
   const std::filesystem::path dir(options.scanDir);
-  auto cloud = readCloud((dir / "cloud.ply").string());
-  if (!cloud) throw std::runtime_error(cloud.error().message);
-  auto frontal = readScanFrontal(options.scanDir);
-  if (!frontal) throw std::runtime_error(frontal.error().message);
-  FrontalView view;
-  view.intrinsics = frontal->intrinsics;
-  view.T_W_C = frontal->T_B_C;
-  auto segmented = segmentFace(cloud->points, frontal->landmarks, view);
-  if (!segmented) throw std::runtime_error("segment: " + segmented.error().message);
-
-  Cloud out = *cloud;
-  out.labels.assign(out.points.size(), 0);
-  for (std::size_t i = 0; i < out.points.size(); ++i) out.labels[i] = static_cast<std::int32_t>(segmented->labels[i]);
-  const std::string segmentsPath = (dir / "segments.ply").string();
-  if (auto w = writeCloud(segmentsPath, out); !w) throw std::runtime_error(w.error().message);
-
-  nlohmann::json regions = nlohmann::json::array();
-  std::size_t labelled = 0;
+  auto scan = segmentScanFolder(dir);
+  if (!scan) throw std::runtime_error(scan.error().message);
+  if (auto w = writeSegments(dir, *scan); !w) throw std::runtime_error(w.error().message);
+  const SegmentationResult& s = scan->segmentation;
   for (FaceRegion r : kFaceRegions) {
     const auto k = static_cast<std::size_t>(r);
-    const auto& error = segmented->regionErrors[k];
-    regions.push_back({{"label", static_cast<int>(r)},
-                       {"name", toString(r)},
-                       {"points", segmented->counts[k]},
-                       {"error", error ? nlohmann::json(error->message) : nlohmann::json(nullptr)}});
-    labelled += segmented->counts[k];
-    std::printf("%-12s %7zu points%s%s\n", toString(r), segmented->counts[k], error ? "  error: " : "",
+    const auto& error = s.regionErrors[k];
+    std::printf("%-12s %7zu points%s%s\n", toString(r), s.counts[k], error ? "  error: " : "",
                 error ? error->message.c_str() : "");
   }
-  const nlohmann::json root = {{"format", "skinlaser-regions"},
-                               {"version", 1},
-                               {"segments", "segments.ply"},
-                               {"points", out.points.size()},
-                               {"hidden", segmented->hidden},
-                               {"edge_on", segmented->edgeOn},
-                               {"regions", regions}};
-  const std::string regionsPath = (dir / "regions.json").string();
-  if (auto w = writeFileAtomic(regionsPath, root.dump(1) + "\n"); !w) throw std::runtime_error(w.error().message);
+  const std::size_t labelled = labelledPoints(s);
   std::printf(
       "wrote %s and %s (%zu of %zu points labelled, %zu hidden in the frontal view, of them %zu seen edge-on)\n",
-      segmentsPath.c_str(), regionsPath.c_str(), labelled, out.points.size(), segmented->hidden, segmented->edgeOn);
+      (dir / "segments.ply").c_str(), (dir / "regions.json").c_str(), labelled, scan->cloud.size(), s.hidden, s.edgeOn);
   if (labelled == 0) throw std::runtime_error("segment: no point of the cloud falls in any face region");
 }
 

@@ -1,7 +1,11 @@
-// `skinlaser snapshot`: renders a cloud or a mesh (default: the built-in head) to a PNG, headless.
+// `skinlaser snapshot`: renders a cloud or a mesh (default: the built-in head) to a PNG, headless; a
+// segmented cloud coloured by region, a plan's shots and paths over it.
+#include <array>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -10,6 +14,12 @@
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/image.hpp"
 #include "pipeline/mesh.hpp"
+#include "pipeline/plan_json.hpp"
+#include "pipeline/scan_frontal.hpp"
+#include "pipeline/scan_segmentation.hpp"
+#include "render/camera.hpp"
+#include "render/plan_markers.hpp"
+#include "render/region_colours.hpp"
 #include "render/snapshot.hpp"
 
 namespace skinlaser::app {
@@ -25,6 +35,8 @@ struct SnapshotOptions {
   float yawDeg = 0.0f;
   float pitchDeg = 0.0f;
   float pointSizePx = 0.0f;
+  bool regions = false;
+  std::string planPath;
 };
 
 // "WxH" with positive integers.
@@ -60,6 +72,17 @@ void runSnapshot(const SnapshotOptions& options) {
     if (!loaded) throw std::runtime_error(loaded.error().message);
     cloud = std::move(*loaded);
     request.cloud = &cloud;
+    // A scan's cloud (its folder has scan.json) is shown as the frontal camera saw it.
+    if (auto frontal = readScanFrontal(std::filesystem::path(input).parent_path().string())) {
+      request.model = render::viewFromPose(frontal->T_B_C);
+    }
+    if (options.regions) {
+      auto labels = regionLabelsOf(cloud, input);
+      if (!labels) throw std::runtime_error("snapshot: " + labels.error().message);
+      std::array<bool, 8> all;
+      all.fill(true);
+      render::colourByRegion(cloud, *labels, all);
+    }
   } else {
     input = options.meshPath.empty() ? builtinHeadPath() : options.meshPath;
     MeshLoadOptions loadOptions;
@@ -70,6 +93,17 @@ void runSnapshot(const SnapshotOptions& options) {
     mesh = std::move(*loaded);
     request.mesh = &mesh;
   }
+  TriangleMesh overlay;
+  std::string planNote;
+  if (!options.planPath.empty()) {
+    auto plan = readPlanJson(options.planPath);
+    if (!plan) throw std::runtime_error("snapshot: " + plan.error().message);
+    overlay =
+        render::planPreviewMesh(plan->plan, plan->info.spotDiameter, 0, std::nullopt, render::kSnapshotMarkerLift);
+    request.overlay = &overlay;
+    request.fitBox = render::planBounds(plan->plan, 0.01f);  // the treated skin fills the view
+    planNote = ", plan of " + std::to_string(shotCount(plan->plan, false)) + " shots";
+  }
   const double loadMs = millisecondsSince(loadStart);
 
   const auto renderStart = std::chrono::steady_clock::now();
@@ -79,10 +113,10 @@ void runSnapshot(const SnapshotOptions& options) {
 
   if (auto written = writePng(options.outPath, *image); !written) throw std::runtime_error(written.error().message);
   std::printf("%s\n", options.outPath.c_str());
-  std::printf("rendered %s (%s) at %dx%d in %.1f ms (load %.1f ms)\n", input.c_str(),
+  std::printf("rendered %s (%s%s) at %dx%d in %.1f ms (load %.1f ms)\n", input.c_str(),
               request.cloud ? (std::to_string(cloud.size()) + " points").c_str()
                             : (std::to_string(mesh.triangles.size()) + " triangles").c_str(),
-              request.width, request.height, renderMs, loadMs);
+              planNote.c_str(), request.width, request.height, renderMs, loadMs);
 }
 
 }  // namespace
@@ -97,6 +131,12 @@ void registerSnapshotCommand(CLI::App& app) {
   auto* textureOption = cmd->add_option("--texture", options->texturePath, "Colour texture for the mesh (PNG/JPEG)")
                             ->check(CLI::ExistingFile);
   auto* flipOption = cmd->add_flag("--flip-v", options->flipV, "Flip the mesh's texture coordinates vertically");
+  auto* regionsOption =
+      cmd->add_flag("--regions", options->regions, "Colour the cloud by its region labels (a segments.ply)");
+  auto* planOption = cmd->add_option("--plan", options->planPath, "Draw this plan's shots and paths (plan.json)")
+                         ->check(CLI::ExistingFile);
+  regionsOption->needs(cloudOption);
+  planOption->needs(cloudOption);
   cloudOption->excludes(meshOption);
   cloudOption->excludes(textureOption);
   cloudOption->excludes(flipOption);
@@ -108,7 +148,8 @@ void registerSnapshotCommand(CLI::App& app) {
   cmd->add_option("--point-size", options->pointSizePx, "Point diameter in pixels (0 = automatic)")
       ->capture_default_str();
   cmd->footer(
-      "With neither --cloud nor --mesh, renders the built-in head.\n"
+      "With neither --cloud nor --mesh, renders the built-in head. A cloud in a scan folder (with scan.json)\n"
+      "is shown as the scan's frontal camera saw it.\n"
       "Lee Perry-Smith: --mesh LeePerrySmith.glb --texture Map-COL.jpg --flip-v");
   cmd->callback([options] { runSnapshot(*options); });
 }

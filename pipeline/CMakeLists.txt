@@ -34,6 +34,7 @@ add_library(skinlaser_pipeline
   src/json_geometry.cpp
   src/plan_json.cpp
   src/scan_frontal.cpp
+  src/scan_segmentation.cpp
   src/scan_reconstruction.cpp
   src/scan_viewpoints.cpp
   src/screen_selection.cpp

@@ -10,6 +10,7 @@ add_library(skinlaser_render
   src/mesh_drawable.cpp
   src/snapshot.cpp
   src/plan_markers.cpp
+  src/region_colours.cpp
   src/window.cpp
 )
 add_library(skinlaser::render ALIAS skinlaser_render)

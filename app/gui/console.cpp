@@ -4,12 +4,14 @@
 
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <sstream>
 
-#include "gui/region_colours.hpp"
+#include "pipeline/cell_plan_params.hpp"
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/scan_frontal.hpp"
+#include "pipeline/scan_segmentation.hpp"
+#include "render/plan_markers.hpp"
+#include "render/region_colours.hpp"
 #include "worker/scan_task.hpp"
 
 using Clock = std::chrono::steady_clock;
@@ -26,27 +28,6 @@ constexpr float kPi = 3.14159265f;
 const ImVec4 kRed(0.80f, 0.16f, 0.16f, 1.0f), kRedHover(0.92f, 0.22f, 0.22f, 1.0f);
 const ImVec4 kGreen(0.16f, 0.55f, 0.25f, 1.0f), kGreenHover(0.22f, 0.66f, 0.30f, 1.0f);
 const ImVec4 kErrorText(1.0f, 0.45f, 0.40f, 1.0f), kMutedText(0.70f, 0.72f, 0.76f, 1.0f);
-
-/// A scan folder under the work folder named by the local time, e.g. scan-20261216-142501.
-std::filesystem::path newScanFolder(const std::filesystem::path& work) {
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char name[64];
-  std::strftime(name, sizeof name, "scan-%Y%m%d-%H%M%S", &local);
-  std::filesystem::path dir = work / name;
-  for (int k = 2; std::filesystem::exists(dir); ++k) dir = work / (std::string(name) + "-" + std::to_string(k));
-  return dir;
-}
-
-/// The frontal camera's frame turned to the viewer's (x right, y up, z towards the viewer): the face, which
-/// looks at that camera, looks at the operator.
-Eigen::Matrix4f displayFromBase(const Pose& T_B_C) {
-  Eigen::Matrix4f S = Eigen::Matrix4f::Identity();
-  S(1, 1) = -1.0f;
-  S(2, 2) = -1.0f;
-  return S * T_B_C.inverse().matrix().cast<float>();
-}
 
 const char* stepName(ConsoleStep step) {
   switch (step) {
@@ -158,21 +139,13 @@ void Console::startScan() {
       [params, pending](const TaskRunner::Progress& progress, const std::atomic<bool>& cancel) -> Expected<void> {
         auto summary = runScan(params, progress, cancel);
         if (!summary) return tl::unexpected(summary.error());
-        progress("reading the fused cloud");
-        auto cloud = readCloud(summary->cloudPath.string());
-        if (!cloud) return tl::unexpected(cloud.error());
-        auto frontal = readScanFrontal(params.outDir.string());
-        if (!frontal) return tl::unexpected(frontal.error());
         progress("segmenting the seven regions");
-        FrontalView view;
-        view.intrinsics = frontal->intrinsics;
-        view.T_W_C = frontal->T_B_C;
-        auto regions = segmentFace(cloud->points, frontal->landmarks, view);
-        if (!regions) return tl::unexpected(regions.error());
+        auto segmented = segmentScanFolder(params.outDir);
+        if (!segmented) return tl::unexpected(segmented.error());
         pending->dir = params.outDir;
-        pending->cloud = std::move(*cloud);
-        pending->T_B_C = frontal->T_B_C;
-        pending->regions = std::move(*regions);
+        pending->cloud = std::move(segmented->cloud);
+        pending->T_B_C = segmented->frontal.T_B_C;
+        pending->regions = std::move(segmented->segmentation);
         char line[160];
         std::snprintf(line, sizeof line, "%zu views, %zu skipped, %zu points; robot %.1f s, compute %.1f s",
                       summary->views, summary->skipped, summary->points, summary->motionSeconds,
@@ -252,7 +225,7 @@ void Console::updateOverlay() {
   m_overlayTool = tool;
   TriangleMesh mesh;
   if (m_planStep.plan() && m_planStep.showShots && (m_step == ConsoleStep::Plan || m_step == ConsoleStep::Treat)) {
-    mesh = planPreviewMesh(*m_planStep.plan(), m_planStep.plannedLaser().spotDiameter, visited, tool);
+    mesh = render::planPreviewMesh(*m_planStep.plan(), m_planStep.plannedLaser().spotDiameter, visited, tool);
   }
   if (auto ok = m_view.setOverlay(mesh); !ok) {
     m_message = "3D view: " + ok.error().message;
@@ -272,12 +245,7 @@ void Console::startPlan() {
   for (FaceRegion r : kFaceRegions) {
     if (m_selected[static_cast<std::size_t>(r)] && m_keptCounts[static_cast<std::size_t>(r)] > 0) regions.push_back(r);
   }
-  ShotPlanParams params;
-  params.layout.pattern = m_planStep.settings.pattern;
-  params.layout.spotDiameter = laser->spotDiameter;
-  params.repetitionRate = laser->repetitionRate;
-  params.tool.T_E_L = m_params.config.endEffector.T_E_L;
-  params.tool.standoff = m_params.config.safety.standoff;
+  const ShotPlanParams params = shotPlanParamsFor(m_params.config, *laser, m_planStep.settings.pattern);
   auto pending = std::make_shared<PlanOutcome>();
   pending->laser = *laser;
   pending->pattern = params.layout.pattern;
@@ -368,10 +336,10 @@ void Console::showCloud(bool refit) {
     }
   }
   Cloud shown = m_shown;
-  if (m_colourByRegion && m_scan->regions) colourByRegion(shown, labels, m_selected);
+  if (m_colourByRegion && m_scan->regions) render::colourByRegion(shown, labels, m_selected);
   Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
   if (m_scan->regions) {
-    model = displayFromBase(m_scan->T_B_C);
+    model = render::viewFromPose(m_scan->T_B_C);  // the face looks at the operator as at the frontal camera
   } else {
     model.block<3, 3>(0, 0) << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // z up on the screen
   }
@@ -551,7 +519,7 @@ void Console::drawRegionsPanel() {
   const SegmentationResult& seg = *m_scan->regions;
   for (FaceRegion r : kFaceRegions) {
     const auto k = static_cast<std::size_t>(r);
-    const Rgb c = regionColour(r);
+    const Rgb c = render::regionColour(r);
     const ImVec4 colour(c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, 1.0f);
     const bool usable = m_keptCounts[k] > 0;
     ImGui::PushID(static_cast<int>(k));

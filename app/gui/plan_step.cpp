@@ -5,17 +5,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "gui/region_colours.hpp"
-#include "render/plan_markers.hpp"
-
 namespace skinlaser::app {
 
 namespace {
 
 constexpr float kButtonHeight = 64.0f;
 const ImVec4 kErrorText(1.0f, 0.45f, 0.40f, 1.0f), kMutedText(0.70f, 0.72f, 0.76f, 1.0f);
-constexpr Rgb kPlannedShot = {120, 230, 255}, kVisitedShot = {255, 150, 40}, kUnreachableShot = {255, 40, 40};
-constexpr Rgb kTool = {235, 235, 245};
 
 /// A value changed with - and + buttons (touch: no keyboard), shown in the UI's unit, its label on the left.
 bool stepper(const char* id, const char* label, double& value, double step, double shownPerSi, const char* unit,
@@ -58,47 +53,6 @@ LaserParams toLaserParams(const PlanSettings& settings) {
 
 Expected<LaserParams> laserParamsOf(const PlanSettings& settings, const LaserLimits& limits) {
   return validate(toLaserParams(settings), limits);
-}
-
-std::size_t shotCount(const ShotPlan& plan, bool reachableOnly) {
-  std::size_t n = 0;
-  for (const RegionPlan& r : plan.regions) {
-    for (const PlannedShot& s : r.shots) n += !reachableOnly || s.joints.has_value();
-  }
-  return n;
-}
-
-TriangleMesh planPreviewMesh(const ShotPlan& plan, double spotDiameter, std::size_t visited,
-                             std::optional<std::size_t> toolAt) {
-  TriangleMesh mesh;
-  std::size_t reachableIndex = 0;  // the dry run counts reachable shots only
-  std::size_t index = 0;
-  for (const RegionPlan& r : plan.regions) {
-    std::vector<render::ShotMarker> markers;
-    markers.reserve(r.shots.size());
-    for (const PlannedShot& s : r.shots) {
-      render::ShotMarker m;
-      m.position = s.position.cast<float>();
-      m.normal = s.normal.cast<float>();
-      if (!s.joints) {
-        m.colour = kUnreachableShot;
-      } else {
-        m.colour = reachableIndex < visited ? kVisitedShot : kPlannedShot;
-        ++reachableIndex;
-      }
-      if (toolAt && *toolAt == index) {
-        // The beam runs along -normal into the skin: the handpiece stands on the normal's side.
-        render::appendToolCone(mesh, m.position, m.normal, 0.06f, 0.008f, kTool);
-      }
-      ++index;
-      markers.push_back(m);
-    }
-    render::PlanMarkerStyle style;
-    style.ribbonColour = regionColour(r.region);
-    render::appendShotDisks(mesh, markers, static_cast<float>(spotDiameter), style);
-    render::appendPathRibbon(mesh, markers, style);
-  }
-  return mesh;
 }
 
 void PlanStep::setPlan(ShotPlan plan, const LaserParams& laser, ShotPattern pattern) {

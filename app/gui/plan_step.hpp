@@ -26,15 +26,6 @@ LaserParams toLaserParams(const PlanSettings& settings);
 /// The settings as laser parameters, validated against `limits` (the error names the value and why). Pure.
 Expected<LaserParams> laserParamsOf(const PlanSettings& settings, const LaserLimits& limits);
 
-/// The preview's geometry in the plan's frame: every shot a disk (planned, visited by the dry run, or
-/// unreachable in its own colour), the path through each region's shots, and the handpiece at shot
-/// `toolAt` (counted over all regions in plan order) when it is set. Pure.
-TriangleMesh planPreviewMesh(const ShotPlan& plan, double spotDiameter, std::size_t visited,
-                             std::optional<std::size_t> toolAt);
-
-/// Total shots of the plan, reachable ones only if `reachableOnly`.
-std::size_t shotCount(const ShotPlan& plan, bool reachableOnly);
-
 class PlanStep {
  public:
   enum class Action { None, Plan, SettingsChanged, PreviewChanged };

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -264,6 +265,17 @@ class ScanRun {
 };
 
 }  // namespace
+
+std::filesystem::path newScanFolder(const std::filesystem::path& work) {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char name[64];
+  std::strftime(name, sizeof name, "scan-%Y%m%d-%H%M%S", &local);
+  std::filesystem::path dir = work / name;
+  for (int k = 2; std::filesystem::exists(dir); ++k) dir = work / (std::string(name) + "-" + std::to_string(k));
+  return dir;
+}
 
 Expected<ScanSummary> runScan(const ScanTaskParams& params, const ProgressSink& progress,
                               const std::atomic<bool>& cancel) {

@@ -43,6 +43,10 @@ struct ScanSummary {
 
 using ProgressSink = std::function<void(const std::string& line)>;
 
+/// A folder that does not exist yet under `work`, named by the local time: scan-20261216-142501 (a suffix
+/// -2, -3, ... when that exists).
+std::filesystem::path newScanFolder(const std::filesystem::path& work);
+
 /// Errors carry the step: "scan: robot: ...", "scan: camera: ...", "scan: start view: no face ...",
 /// "scan: cancelled". An existing DIR/frames with frames in it is refused before the robot moves.
 Expected<ScanSummary> runScan(const ScanTaskParams& params, const ProgressSink& progress,

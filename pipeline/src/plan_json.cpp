@@ -1,9 +1,12 @@
 #include "pipeline/plan_json.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "pipeline/cloud_io.hpp"
+#include "pipeline/ur_pose.hpp"
 
 namespace skinlaser {
 
@@ -23,7 +26,101 @@ json coverageJson(const CoverageResult& c) {
           {"points", c.points}};
 }
 
+// A JSON array of three finite numbers.
+bool readVec(const json& j, Eigen::Vector3d& v) {
+  if (!j.is_array() || j.size() != 3) return false;
+  for (int k = 0; k < 3; ++k) {
+    if (!j[k].is_number()) return false;
+    v[k] = j[k].get<double>();
+  }
+  return v.allFinite();
+}
+
+CoverageResult coverageFromJson(const json& j) {
+  CoverageResult c;
+  c.coveredFraction = j.value("phi", 0.0);
+  c.overlapFraction = j.value("overlap", 0.0);
+  c.area = j.value("area", 0.0);
+  c.points = j.value("points", std::size_t{0});
+  const auto gap = j.find("largest_gap");
+  c.largestGap = gap != j.end() && gap->is_number() ? gap->get<double>() : INFINITY;
+  return c;
+}
+
+Expected<RegionPlan> regionFromJson(const json& j) {
+  RegionPlan r;
+  r.name = j.value("name", std::string());
+  r.region = parseFaceRegion(r.name).value_or(FaceRegion::Custom);
+  if (const auto e = j.find("error"); e != j.end() && e->is_string()) r.error = Error{ErrorCode::Degenerate, *e};
+  r.unreachable = j.value("unreachable", std::size_t{0});
+  r.tilted = j.value("tilted", std::size_t{0});
+  r.droppedAtSeams = j.value("dropped_at_seams", std::size_t{0});
+  r.pathLength = j.value("path_length", 0.0);
+  r.maxToolSpeed = j.value("max_tool_speed", 0.0);
+  r.treatmentTime = j.value("treatment_time", 0.0);
+  if (const auto c = j.find("coverage"); c != j.end() && c->is_object()) r.coverage = coverageFromJson(*c);
+  const auto shots = j.find("shots");
+  if (shots == j.end() || !shots->is_array())
+    return makeError(ErrorCode::FileCorrupt, "region '" + r.name + "' has no shots array");
+  for (const json& s : *shots) {
+    PlannedShot shot;
+    const std::string where = "region '" + r.name + "' shot " + std::to_string(r.shots.size() + 1);
+    if (!s.is_object() || !readVec(s.value("position", json()), shot.position) ||
+        !readVec(s.value("normal", json()), shot.normal) || !(shot.normal.norm() > 0.5))
+      return makeError(ErrorCode::FileCorrupt, where + ": position or normal missing or not finite");
+    shot.normal.normalize();
+    const json pose = s.value("ur_pose", json());
+    if (pose.is_array() && pose.size() == 6) {
+      for (std::size_t k = 0; k < 6; ++k) shot.pose.ur.v[k] = pose[k].is_number() ? pose[k].get<double>() : NAN;
+      shot.pose.T_B_E = fromUrPose(shot.pose.ur);
+    }
+    const json q = s.value("joints", json());
+    if (q.is_array() && q.size() == 6) {
+      Joints joints{};
+      for (std::size_t k = 0; k < 6; ++k) joints[k] = q[k].is_number() ? q[k].get<double>() : NAN;
+      shot.joints = joints;
+    } else {
+      shot.unreachable = s.value("unreachable", std::string("unreachable"));
+    }
+    shot.row = s.value("row", 0);
+    shot.beamTilt = s.value("beam_tilt", 0.0);
+    r.shots.push_back(std::move(shot));
+  }
+  return r;
+}
+
 }  // namespace
+
+Expected<PlanFile> readPlanJson(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return makeError(ErrorCode::FileNotFound, "cannot open " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const json root = json::parse(text.str(), nullptr, false);
+  if (root.is_discarded()) return makeError(ErrorCode::FileCorrupt, path + ": not JSON (empty or truncated?)");
+  if (!root.is_object() || root.value("format", std::string()) != "skinlaser-plan")
+    return makeError(ErrorCode::FileCorrupt, path + ": not a skinlaser-plan file");
+  PlanFile out;
+  const std::string pattern = root.value("pattern", std::string("hex"));
+  out.info.pattern = pattern == "s-path" ? ShotPattern::SPath : ShotPattern::Hex;
+  out.info.spotDiameter = root.value("spot_diameter", 0.0);
+  out.info.repetitionRate = root.value("repetition_rate", 0.0);
+  out.info.disksCrossSeams = root.value("disks_cross_seams", false);
+  out.info.source = root.value("source", std::string());
+  if (!(out.info.spotDiameter > 0 && out.info.spotDiameter < 0.05))
+    return makeError(ErrorCode::FileCorrupt, path + ": spot_diameter missing or out of range");
+  if (const auto c = root.find("coverage"); c != root.end() && c->is_object()) out.plan.coverage = coverageFromJson(*c);
+  const auto regions = root.find("regions");
+  if (regions == root.end() || !regions->is_array())
+    return makeError(ErrorCode::FileCorrupt, path + ": no regions array");
+  for (const json& j : *regions) {
+    if (!j.is_object()) return makeError(ErrorCode::FileCorrupt, path + ": a region is not an object");
+    auto r = regionFromJson(j);
+    if (!r) return makeError(ErrorCode::FileCorrupt, path + ": " + r.error().message);
+    out.plan.regions.push_back(std::move(*r));
+  }
+  return out;
+}
 
 std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
   json regions = json::array();

@@ -165,4 +165,12 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   return plan;
 }
 
+std::size_t shotCount(const ShotPlan& plan, bool reachableOnly) {
+  std::size_t n = 0;
+  for (const RegionPlan& r : plan.regions) {
+    for (const PlannedShot& s : r.shots) n += !reachableOnly || s.joints.has_value();
+  }
+  return n;
+}
+
 }  // namespace skinlaser

@@ -1,6 +1,9 @@
 #include "render/plan_markers.hpp"
 
 #include <cmath>
+#include <vector>
+
+#include "render/region_colours.hpp"
 
 namespace skinlaser::render {
 
@@ -95,6 +98,54 @@ void appendToolCone(TriangleMesh& mesh, const Eigen::Vector3f& tip, const Eigen:
     mesh.triangles.push_back({apex, q, p});
     mesh.triangles.push_back({centre, p, q});
   }
+}
+
+TriangleMesh planPreviewMesh(const ShotPlan& plan, double spotDiameter, std::size_t visited,
+                             std::optional<std::size_t> toolAt, float lift) {
+  TriangleMesh mesh;
+  std::size_t reachableIndex = 0;  // the dry run counts reachable shots only
+  std::size_t index = 0;
+  for (const RegionPlan& r : plan.regions) {
+    std::vector<ShotMarker> markers;
+    markers.reserve(r.shots.size());
+    for (const PlannedShot& s : r.shots) {
+      ShotMarker m;
+      m.position = s.position.cast<float>();
+      m.normal = s.normal.cast<float>();
+      if (!s.joints) {
+        m.colour = kUnreachableShot;
+      } else {
+        m.colour = reachableIndex < visited ? kVisitedShot : kPlannedShot;
+        ++reachableIndex;
+      }
+      if (toolAt && *toolAt == index) {
+        // The beam runs along -normal into the skin: the handpiece stands on the normal's side.
+        appendToolCone(mesh, m.position, m.normal, 0.06f, 0.008f, kToolColour);
+      }
+      ++index;
+      markers.push_back(m);
+    }
+    PlanMarkerStyle style;
+    style.lift = lift;
+    style.ribbonColour = regionColour(r.region);
+    appendShotDisks(mesh, markers, static_cast<float>(spotDiameter), style);
+    appendPathRibbon(mesh, markers, style);
+  }
+  return mesh;
+}
+
+Eigen::AlignedBox3f planBounds(const ShotPlan& plan, float margin) {
+  Eigen::AlignedBox3f box;
+  for (const RegionPlan& r : plan.regions) {
+    for (const PlannedShot& s : r.shots) {
+      if (s.position.allFinite()) box.extend(s.position.cast<float>());
+    }
+  }
+  if (!box.isEmpty()) {
+    box.min().array() -= margin;
+    box.max().array() += margin;
+  }
+  return box;
 }
 
 }  // namespace skinlaser::render

@@ -16,10 +16,17 @@ namespace {
 
 constexpr float kDegToRad = 3.14159265358979f / 180.0f;
 
-bool meshBounds(const TriangleMesh& mesh, Eigen::Vector3f& lo, Eigen::Vector3f& hi) {
+// Bounds of the finite points placed by `model`.
+template <class Points, class Get>
+bool placedBounds(const Points& points, Get get, const Eigen::Matrix4f& model, Eigen::Vector3f& lo,
+                  Eigen::Vector3f& hi) {
+  const Eigen::Matrix3f R = model.topLeftCorner<3, 3>();
+  const Eigen::Vector3f t = model.topRightCorner<3, 1>();
   bool any = false;
-  for (const auto& v : mesh.vertices) {
-    if (!v.allFinite()) continue;
+  for (const auto& p : points) {
+    const Eigen::Vector3f& x = get(p);
+    if (!x.allFinite()) continue;
+    const Eigen::Vector3f v = R * x + t;
     lo = any ? lo.cwiseMin(v) : v;
     hi = any ? hi.cwiseMax(v) : v;
     any = true;
@@ -83,8 +90,23 @@ Expected<Image8> renderSnapshot(RenderContext& context, const SnapshotRequest& r
     return makeError(ErrorCode::InvalidArgument, "snapshot yaw, pitch or field of view out of range");
 
   Eigen::Vector3f lo, hi;
-  const bool any = request.cloud ? bounds(*request.cloud, lo, hi) : meshBounds(*request.mesh, lo, hi);
+  if (!request.model.allFinite()) return makeError(ErrorCode::InvalidArgument, "snapshot: model matrix not finite");
+  const bool any =
+      request.cloud ? placedBounds(
+                          request.cloud->points, [](const SurfacePoint& p) -> const Eigen::Vector3f& { return p.x; },
+                          request.model, lo, hi)
+                    : placedBounds(
+                          request.mesh->vertices, [](const Eigen::Vector3f& v) -> const Eigen::Vector3f& { return v; },
+                          request.model, lo, hi);
   if (!any) return makeError(ErrorCode::Degenerate, "snapshot: nothing to render (no finite points or vertices)");
+  Eigen::Vector3f fitLo = lo, fitHi = hi;
+  if (request.fitBox && !request.fitBox->isEmpty()) {
+    std::vector<Eigen::Vector3f> corners;
+    for (int k = 0; k < 8; ++k)
+      corners.push_back(request.fitBox->corner(static_cast<Eigen::AlignedBox3f::CornerType>(k)));
+    placedBounds(
+        corners, [](const Eigen::Vector3f& v) -> const Eigen::Vector3f& { return v; }, request.model, fitLo, fitHi);
+  }
   if (request.mesh && request.mesh->triangles.empty())
     return makeError(ErrorCode::Degenerate, "snapshot: the mesh has no triangles");
 
@@ -96,7 +118,7 @@ Expected<Image8> renderSnapshot(RenderContext& context, const SnapshotRequest& r
   OrbitCamera camera;
   camera.setFovY(request.fovYDeg * kDegToRad);
   camera.setYawPitch(request.yawDeg * kDegToRad, request.pitchDeg * kDegToRad);
-  camera.fit(lo, hi, aspect, request.margin);
+  camera.fit(fitLo, fitHi, aspect, request.margin);
   ViewParams view{camera.viewMatrix(), camera.projectionMatrix(aspect), request.width, request.height};
 
   const Eigen::Vector4f background(request.background[0] / 255.0f, request.background[1] / 255.0f,
@@ -105,14 +127,25 @@ Expected<Image8> renderSnapshot(RenderContext& context, const SnapshotRequest& r
   if (request.cloud) {
     auto drawable = PointCloudDrawable::create(*request.cloud);
     if (!drawable) return tl::unexpected(drawable.error());
+    drawable->setModelMatrix(request.model);
     PointStyle style;
+    // Spacing in the cloud's own frame (a rigid model matrix keeps it).
+    Eigen::Vector3f ownLo = lo, ownHi = hi;
+    bounds(*request.cloud, ownLo, ownHi);
     style.pointSizePx = request.pointSizePx > 0.0f ? request.pointSizePx
-                                                   : autoPointSize(estimateSpacing(*request.cloud, lo, hi), camera,
-                                                                   view.projection, request.height);
+                                                   : autoPointSize(estimateSpacing(*request.cloud, ownLo, ownHi),
+                                                                   camera, view.projection, request.height);
     if (auto ok = drawable->draw(view, style); !ok) return tl::unexpected(ok.error());
   } else {
     auto drawable = MeshDrawable::create(*request.mesh);
     if (!drawable) return tl::unexpected(drawable.error());
+    drawable->setModelMatrix(request.model);
+    if (auto ok = drawable->draw(view); !ok) return tl::unexpected(ok.error());
+  }
+  if (request.overlay && !request.overlay->triangles.empty()) {
+    auto drawable = MeshDrawable::create(*request.overlay);
+    if (!drawable) return tl::unexpected(drawable.error());
+    drawable->setModelMatrix(request.model);
     if (auto ok = drawable->draw(view); !ok) return tl::unexpected(ok.error());
   }
   auto rgba = target->readColor();

@@ -9,7 +9,10 @@
 #include "golden.hpp"
 #include "pipeline/cloud.hpp"
 #include "pipeline/mesh.hpp"
+#include "render/camera.hpp"
 #include "render/image_compare.hpp"
+#include "render/plan_markers.hpp"
+#include "render/region_colours.hpp"
 #include "render/snapshot.hpp"
 
 namespace skinlaser::render {
@@ -69,6 +72,60 @@ TEST(Snapshot, SphereCloudMatchesGolden) {
   ASSERT_TRUE(image) << image.error().message;
   EXPECT_EQ(image->channels, 3);
   test::expectMatchesGolden(*image, "sphere_cloud.png", kMaxThreshold, kMeanThreshold);
+}
+
+// The console's and `skinlaser snapshot --regions --plan`'s view: the sphere's front cap split into two
+// regions (left: nose, right: upper lip, the rest unlabelled), a hexagonal plan over it (4 mm shots, a row
+// per 3.5 mm) with its first five shots visited, one unreachable, the tool at shot 7, seen through a
+// camera pose (model matrix) as a scan's frontal camera would show it, fitted to the plan.
+TEST(Snapshot, RegionsAndPlanPreviewMatchGolden) {
+  Cloud cloud = sphereCloud(60000);
+  const Eigen::Vector3f centre(0.02f, -0.01f, 0.5f);
+  std::vector<FaceRegion> labels;
+  for (const SurfacePoint& p : cloud.points) {
+    const Eigen::Vector3f n = (p.x - centre).normalized();
+    labels.push_back(n.z() < 0.8f ? FaceRegion::None : n.x() < 0 ? FaceRegion::Nose : FaceRegion::UpperLip);
+  }
+  std::array<bool, 8> selected{};
+  selected[static_cast<std::size_t>(FaceRegion::Nose)] = true;  // the upper lip shows unselected
+  colourByRegion(cloud, labels, selected);
+
+  ShotPlan plan;
+  std::size_t index = 0;
+  for (FaceRegion region : {FaceRegion::Nose, FaceRegion::UpperLip}) {
+    RegionPlan r;
+    r.region = region;
+    for (int row = -4; row <= 4; ++row) {
+      for (int k = 0; k < 5; ++k) {
+        const double x = (region == FaceRegion::Nose ? -0.022 : 0.004) + 0.004 * k + (row % 2 ? 0.002 : 0.0);
+        const double y = 0.0035 * row;
+        const Eigen::Vector3d n = Eigen::Vector3d(x, y, std::sqrt(0.01 - x * x - y * y)).normalized();
+        PlannedShot shot;
+        shot.position = centre.cast<double>() + 0.1 * n;
+        shot.normal = n;
+        if (index++ != 12) shot.joints = Joints{};
+        r.shots.push_back(shot);
+      }
+    }
+    plan.regions.push_back(r);
+  }
+  const TriangleMesh overlay = planPreviewMesh(plan, 0.004, 5, 7, kSnapshotMarkerLift);
+
+  SnapshotRequest request;
+  request.cloud = &cloud;
+  request.overlay = &overlay;
+  request.fitBox = planBounds(plan, 0.01f);
+  // A camera 0.4 m in front of the sphere looking at it (OpenCV frame: z forward, y down), turned 15 degrees.
+  const Eigen::Matrix3d R_W_C =
+      Eigen::AngleAxisd(3.14159265358979 + 0.26, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+      Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d eye = centre.cast<double>() + R_W_C * Eigen::Vector3d(0, 0, -0.4);
+  request.model = viewFromPose(makePose(R_W_C, eye));
+  request.width = 640;
+  request.height = 400;
+  auto image = renderSnapshot(request);
+  ASSERT_TRUE(image) << image.error().message;
+  test::expectMatchesGolden(*image, "regions_and_plan_preview.png", kMaxThreshold, kMeanThreshold);
 }
 
 TEST(Snapshot, TexturedLeePerrySmithFrontMatchesGolden) {

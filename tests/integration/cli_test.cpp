@@ -1,5 +1,9 @@
-// The `skinlaser` executable as a user runs it: help, version, snapshot, config, demo, bad input.
+// The `skinlaser` executable as a user runs it: help, version, snapshot, config, the headless demo, bad input.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -8,7 +12,10 @@
 #include <string>
 
 #include "pipeline/image.hpp"
+#include "pipeline/plan_json.hpp"
 #include "run_cli.hpp"
+
+using namespace skinlaser;
 
 namespace {
 
@@ -85,12 +92,55 @@ TEST(Cli, ConfigPrintAndCheck) {
   EXPECT_NE(bad.output.find("camera.intrinsics.fx"), std::string::npos) << bad.output;
 }
 
-TEST(Cli, DemoWritesItsResults) {
+// The headless main job: scan -> segment -> plan on a simulated cell the demo starts itself.
+TEST(Cli, DemoScansSegmentsAndPlansHeadless) {
   const std::string dir = kOut + "/demo";
   std::filesystem::remove_all(dir);
-  const RunResult r = run("demo --out " + dir);
-  ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : {"builtin_head_cloud.ply", "head_front.png", "head_left.png", "cloud_front.png"}) {
-    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  RunResult r;
+  for (int attempt = 0; attempt < 3; ++attempt) {  // another test's cell may hold the ports: try another offset
+    const int offset = 6000 + static_cast<int>((::getpid() + 977 * attempt) % 4000) * 5;
+    r = run("demo --headless --out " + dir + " --port-offset " + std::to_string(offset));
+    if (r.output.find("cannot start the simulated cell") == std::string::npos) break;
   }
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* step : {"[1/5] starting the simulated cell", "[2/5] scanning", "viewpoint 7/7", "[3/5] segmenting",
+                           "[4/5] planning", "[5/5] rendering", "demo done"}) {
+    EXPECT_NE(r.output.find(step), std::string::npos) << step << "\n" << r.output;
+  }
+  std::filesystem::path scan;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) scan = e.path();
+  ASSERT_FALSE(scan.empty());
+  for (const char* f : {"cloud.ply", "scan.json", "segments.ply", "regions.json", "plan.json", "snapshots/1_scan.png",
+                        "snapshots/2_regions.png", "snapshots/3_plan.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(scan / f)) << f;
+  }
+  auto plan = readPlanJson((scan / "plan.json").string());
+  ASSERT_TRUE(plan) << plan.error().message;
+  ASSERT_EQ(plan->plan.regions.size(), 7u);
+  for (const RegionPlan& region : plan->plan.regions) {
+    EXPECT_FALSE(region.error) << region.name << ": " << region.error->message;
+    EXPECT_GT(region.shots.size(), 10u) << region.name;
+    EXPECT_LT(region.coverage.overlapFraction, 1e-4) << region.name;
+    EXPECT_GT(region.coverage.coveredFraction, 0.3) << region.name;
+  }
+  EXPECT_EQ(shotCount(plan->plan, true), shotCount(plan->plan, false));  // the seated head is reachable everywhere
+}
+
+TEST(Cli, DemoRefusesACellItCannotStart) {
+  // Another process holds the demo's dashboard port: the demo says so and suggests another offset.
+  const int offset = 16000 + static_cast<int>(::getpid() % 3000) * 3;
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  const int yes = 1;
+  ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(29999 + offset));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  const RunResult r = run("demo --headless --out " + kOut + "/demo_refused --port-offset " + std::to_string(offset));
+  ::close(fd);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("try --port-offset"), std::string::npos) << r.output;
 }

@@ -13,6 +13,8 @@
 
 #include "pipeline/cell_config.hpp"
 #include "pipeline/cloud_io.hpp"
+#include "pipeline/image.hpp"
+#include "pipeline/plan_json.hpp"
 #include "pipeline/scan_frontal.hpp"
 #include "pipeline/ur_pose.hpp"
 #include "run_cli.hpp"
@@ -115,6 +117,40 @@ TEST(PlanCli, SegmentsAScanAndPlansTwoRegions) {
       EXPECT_EQ(s["joints"].size(), 6u);
     }
   }
+
+  // The plan reads back as it was written, and renders over the regions.
+  auto read = readPlanJson(planPath);
+  ASSERT_TRUE(read) << read.error().message;
+  ASSERT_EQ(read->plan.regions.size(), 2u);
+  EXPECT_EQ(read->plan.regions[0].region, FaceRegion::Forehead);
+  EXPECT_NEAR(read->info.spotDiameter, 0.004, 1e-12);
+  EXPECT_NEAR(read->info.repetitionRate, 8.0, 1e-12);
+  for (std::size_t ri = 0; ri < 2; ++ri) {
+    const auto& shots = j["regions"][ri]["shots"];
+    ASSERT_EQ(read->plan.regions[ri].shots.size(), shots.size());
+    for (std::size_t k = 0; k < shots.size(); ++k) {
+      const PlannedShot& shot = read->plan.regions[ri].shots[k];
+      for (int a = 0; a < 3; ++a) EXPECT_EQ(shot.position[a], shots[k]["position"][a].get<double>());
+      EXPECT_TRUE(shot.joints.has_value());
+      EXPECT_LT((shot.pose.T_B_E.translation() - shot.pose.ur.position()).norm(), 1e-12);
+    }
+  }
+  const std::string png = kOut + "/plan_over_regions.png";
+  std::filesystem::remove(png);
+  const RunResult snap =
+      run("snapshot --cloud " + scanDir() + "/segments.ply --regions --plan " + planPath + " --out " + png);
+  ASSERT_EQ(snap.status, 0) << snap.output;
+  EXPECT_NE(snap.output.find("plan of " + std::to_string(shotCount(read->plan, false)) + " shots"), std::string::npos)
+      << snap.output;
+  auto image = readImage(png, false);
+  ASSERT_TRUE(image) << image.error().message;
+  // Planned shots are drawn in their own colour (cyan) over the regions.
+  std::size_t shotPixels = 0;
+  for (std::size_t i = 0; i + 2 < image->data.size(); i += 3) {
+    const int r = image->data[i], g = image->data[i + 1], b = image->data[i + 2];
+    shotPixels += std::abs(r - 120) < 30 && std::abs(g - 230) < 30 && b > 225;
+  }
+  EXPECT_GT(shotPixels, 2000u);
 }
 
 TEST(PlanCli, SPathPlansCarryThePapersPathAsWaypoints) {
@@ -192,4 +228,22 @@ TEST(PlanCli, BadInputGetsAReasonAndWritesNoPlan) {
     ASSERT_TRUE(writeCloud(kOut + "/bare.ply", bare));
     refused("plan --cloud " + kOut + "/bare.ply --out " + out, "normals");
   }
+  // A snapshot of regions needs labels; of a plan, a plan file.
+  const std::string png = kOut + "/never.png";
+  std::filesystem::remove(png);
+  auto snapshotRefused = [&](const std::string& args, const std::string& reason) {
+    const RunResult r = run(args + " --out " + png);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.output.find(reason), std::string::npos) << args << "\n" << r.output;
+    EXPECT_FALSE(std::filesystem::exists(png)) << args;
+  };
+  snapshotRefused("snapshot --cloud " + scanDir() + "/cloud.ply --regions", "no region label per point");
+  std::ofstream(kOut + "/truncated_plan.json") << "{\"format\": \"skinlaser-plan\", \"regions\": [";
+  snapshotRefused("snapshot --cloud " + scanDir() + "/cloud.ply --plan " + kOut + "/truncated_plan.json", "not JSON");
+  std::ofstream(kOut + "/nan_plan.json")
+      << "{\"format\": \"skinlaser-plan\", \"spot_diameter\": 0.004, \"regions\": [{\"name\": \"nose\", "
+         "\"shots\": [{\"position\": [0, 0, null], \"normal\": [0, 0, 1]}]}]}";
+  snapshotRefused("snapshot --cloud " + scanDir() + "/cloud.ply --plan " + kOut + "/nan_plan.json",
+                  "shot 1: position or normal");
+  snapshotRefused("snapshot --regions", "--cloud");
 }

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "render/region_colours.hpp"
+
 namespace skinlaser::render {
 namespace {
 
@@ -77,6 +79,63 @@ TEST(PlanMarkers, TheToolConeStandsOnTheNormalWithItsTipAtTheFocalPoint) {
     EXPECT_NEAR(r.norm(), 0.008f, 1e-6f);
     EXPECT_NEAR(r.dot(axis), 0.0f, 1e-6f);
   }
+}
+
+TEST(RegionColours, SelectedRegionsTakeTheirColourOthersKeepTheSkinsWithATint) {
+  Cloud cloud;
+  for (int i = 0; i < 3; ++i)
+    cloud.points.push_back({Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitZ(), {200, 100, 50}});
+  cloud.hasColors = true;
+  const std::vector<FaceRegion> labels = {FaceRegion::Nose, FaceRegion::Forehead, FaceRegion::None};
+  std::array<bool, 8> selected{};
+  selected[static_cast<std::size_t>(FaceRegion::Nose)] = true;
+  colourByRegion(cloud, labels, selected);
+  EXPECT_EQ(cloud.points[0].c, regionColour(FaceRegion::Nose));
+  const Rgb forehead = regionColour(FaceRegion::Forehead);
+  for (std::size_t j = 0; j < 3; ++j) {
+    const Rgb skin{200, 100, 50};
+    EXPECT_NEAR(cloud.points[1].c[j], 0.2 * forehead[j] + 0.8 * skin[j], 1.0);
+  }
+  EXPECT_EQ(cloud.points[2].c, (Rgb{110, 55, 27}));
+  EXPECT_NE(regionColour(FaceRegion::LeftCheek), regionColour(FaceRegion::RightCheek));
+}
+
+TEST(PlanPreview, ShotsArePlannedVisitedOrUnreachableInTheirOwnColours) {
+  ShotPlan plan;
+  for (int r = 0; r < 2; ++r) {
+    RegionPlan region;
+    region.region = r == 0 ? FaceRegion::Nose : FaceRegion::UpperLip;
+    for (int k = 0; k < 3; ++k) {
+      PlannedShot shot;
+      shot.position = Eigen::Vector3d(0.004 * k, 0.01 * r, 0);
+      shot.normal = Eigen::Vector3d::UnitZ();
+      if (!(r == 1 && k == 0)) shot.joints = Joints{};  // the second region's first shot is unreachable
+      region.shots.push_back(shot);
+    }
+    plan.regions.push_back(region);
+  }
+  EXPECT_EQ(shotCount(plan, false), 6u);
+  EXPECT_EQ(shotCount(plan, true), 5u);
+  // Four reachable shots visited: the first region's three and the second region's second.
+  const TriangleMesh mesh = planPreviewMesh(plan, 0.004, 4, std::nullopt);
+  ASSERT_TRUE(mesh.hasColors());
+  std::vector<Rgb> centres;
+  // Disks come region by region, 17 vertices each (centre first), then the region's ribbon (4 per segment).
+  std::size_t v = 0;
+  for (int r = 0; r < 2; ++r) {
+    for (int k = 0; k < 3; ++k, v += 17) centres.push_back(mesh.colors[v]);
+    v += 2 * 4;
+  }
+  ASSERT_EQ(v, mesh.vertices.size());
+  const Rgb planned = {120, 230, 255}, visited = {255, 150, 40}, unreachable = {255, 40, 40};
+  EXPECT_EQ(centres[0], visited);
+  EXPECT_EQ(centres[2], visited);
+  EXPECT_EQ(centres[3], unreachable);
+  EXPECT_EQ(centres[4], visited);
+  EXPECT_EQ(centres[5], planned);
+  // The tool at shot 4 (plan order) adds its cone: 2 + 24 vertices.
+  const TriangleMesh withTool = planPreviewMesh(plan, 0.004, 0, 4);
+  EXPECT_EQ(withTool.vertices.size(), mesh.vertices.size() + 26u);
 }
 
 }  // namespace

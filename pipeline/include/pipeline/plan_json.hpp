@@ -23,6 +23,15 @@ struct PlanJsonInfo {
 };
 
 std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info);
+
+struct PlanFile {
+  ShotPlan plan;  ///< regions with their shots (positions, normals, flange poses, joints) and figures
+  PlanJsonInfo info;
+};
+
+/// Reads a plan.json written by writePlanJson (for display: `skinlaser snapshot --plan`). Errors name the
+/// file and what is wrong (not JSON, not a skinlaser-plan, a shot without a finite position or normal).
+Expected<PlanFile> readPlanJson(const std::string& path);
 /// Writes through a temporary file and a rename, so a reader never sees half a plan.
 Expected<void> writePlanJson(const std::string& path, const ShotPlan& plan, const PlanJsonInfo& info);
 

@@ -70,4 +70,7 @@ struct ShotPlan {
 Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
                              std::span<const FaceRegion> regions, const ShotPlanParams& params);
 
+/// Total shots of the plan, reachable ones only if `reachableOnly`.
+std::size_t shotCount(const ShotPlan& plan, bool reachableOnly);
+
 }  // namespace skinlaser

@@ -4,10 +4,13 @@
 // consecutive shots a narrow ribbon on the skin, and the laser handpiece as a slim cone whose tip is the
 // focal point and whose axis is the beam.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <optional>
 #include <span>
 
 #include "pipeline/cloud.hpp"
 #include "pipeline/mesh.hpp"
+#include "pipeline/shot_plan.hpp"
 
 namespace skinlaser::render {
 
@@ -35,5 +38,23 @@ void appendPathRibbon(TriangleMesh& mesh, std::span<const ShotMarker> shots, con
 /// tool) for `length`, `radius` at its base.
 void appendToolCone(TriangleMesh& mesh, const Eigen::Vector3f& tip, const Eigen::Vector3f& axis, float length,
                     float radius, Rgb colour, int segments = 24);
+
+/// Bounds of the plan's shots grown by `margin` (m) on every side (empty without shots): a view fitted to
+/// it shows the treated skin.
+Eigen::AlignedBox3f planBounds(const ShotPlan& plan, float margin);
+
+/// m: the snapshots draw a cloud's points about three spacings wide, camera-facing; markers this far out
+/// along the normal clear them where the skin turns away from the view (the cheeks seen from the front).
+inline constexpr float kSnapshotMarkerLift = 0.003f;
+
+inline constexpr Rgb kPlannedShot = {120, 230, 255}, kVisitedShot = {255, 150, 40}, kUnreachableShot = {255, 40, 40},
+                     kToolColour = {235, 235, 245};
+
+/// The preview's geometry in the plan's frame: every shot a disk (planned, visited by the dry run, or
+/// unreachable in its own colour), the path through each region's shots, and the handpiece at shot
+/// `toolAt` (counted over all regions in plan order) when it is set. Pure.
+/// `lift` (m) floats the disks and paths above the skin: enough to clear the cloud's point sprites.
+TriangleMesh planPreviewMesh(const ShotPlan& plan, double spotDiameter, std::size_t visited,
+                             std::optional<std::size_t> toolAt, float lift = PlanMarkerStyle{}.lift);
 
 }  // namespace skinlaser::render

@@ -1,6 +1,9 @@
 #pragma once
 // One-call offscreen rendering of a cloud or a mesh to an image (the `skinlaser snapshot` command,
 // snapshot tests, thumbnails). Deterministic for a given input, driver and machine.
+#include <Eigen/Geometry>
+#include <optional>
+
 #include "pipeline/cloud.hpp"
 #include "pipeline/error.hpp"
 #include "pipeline/image.hpp"
@@ -12,6 +15,14 @@ namespace skinlaser::render {
 struct SnapshotRequest {
   const Cloud* cloud = nullptr;        ///< not owned; exactly one of cloud / mesh is set
   const TriangleMesh* mesh = nullptr;  ///< not owned
+  /// Drawn over the cloud or mesh (e.g. a plan's shots, render/plan_markers.hpp); not owned, may be null.
+  /// The view is fitted to the cloud or mesh only.
+  const TriangleMesh* overlay = nullptr;
+  /// Placed in the world by this (cloud, mesh and overlay alike), e.g. viewFromPose(T_B_C) shows a scan's
+  /// cloud as its frontal camera saw it, at yaw 0 and pitch 0.
+  Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
+  /// The view is fitted to this box (in the input's frame) instead of the whole input, e.g. a face's regions.
+  std::optional<Eigen::AlignedBox3f> fitBox;
   int width = 1280;
   int height = 800;
   /// View direction (degrees) of the OrbitCamera convention: yaw 0, pitch 0 looks at the front of an

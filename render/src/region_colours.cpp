@@ -1,6 +1,6 @@
-#include "gui/region_colours.hpp"
+#include "render/region_colours.hpp"
 
-namespace skinlaser::app {
+namespace skinlaser::render {
 
 Rgb regionColour(FaceRegion region) {
   static constexpr std::array<Rgb, 8> kColours = {Rgb{128, 128, 128}, Rgb{230, 80, 80},  Rgb{240, 160, 60},
@@ -27,4 +27,4 @@ void colourByRegion(Cloud& cloud, std::span<const FaceRegion> labels, const std:
   }
 }
 
-}  // namespace skinlaser::app
+}  // namespace skinlaser::render

@@ -1,12 +1,12 @@
 #pragma once
-// The colours the console shows the seven regions in, and a cloud recoloured by its labels.
+// The colours the console and the snapshots show the seven regions in, and a cloud recoloured by its labels.
 #include <array>
 #include <span>
 
 #include "pipeline/cloud.hpp"
 #include "pipeline/face_regions.hpp"
 
-namespace skinlaser::app {
+namespace skinlaser::render {
 
 /// One distinct colour per region (FaceRegion::None: grey).
 Rgb regionColour(FaceRegion region);
@@ -15,4 +15,4 @@ Rgb regionColour(FaceRegion region);
 /// the region's; unlabelled points keep the skin's colour, darkened. `selected` is indexed by FaceRegion.
 void colourByRegion(Cloud& cloud, std::span<const FaceRegion> labels, const std::array<bool, 8>& selected);
 
-}  // namespace skinlaser::app
+}  // namespace skinlaser::render
