@@ -4,8 +4,6 @@
 // camera client, segment the seven regions, plan shots over all of them, and render a snapshot of each
 // step. One progress line per step; the scan folder keeps everything (frames/, cloud.ply, scan.json,
 // segments.ply, regions.json, plan.json, snapshots/).
-#include <signal.h>
-
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -18,6 +16,7 @@
 
 #include "commands.hpp"
 #include "gui_command.hpp"
+#include "interrupt.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/image.hpp"
 #include "pipeline/plan_json.hpp"
@@ -40,12 +39,6 @@ struct DemoOptions {
 };
 
 using DemoClock = std::chrono::steady_clock;
-
-std::atomic<bool> g_demoCancel{false};
-
-extern "C" void cancelDemo(int) {
-  g_demoCancel.store(true);
-}
 
 double secondsSince(DemoClock::time_point start) {
   return std::chrono::duration<double>(DemoClock::now() - start).count();
@@ -86,13 +79,9 @@ void runHeadless(const DemoOptions& o) {
   scanParams.config = config;
   scanParams.outDir = dir;
   // Ctrl-C cancels the scan: the robot stops and the program ends.
-  struct sigaction action {};
-  action.sa_handler = cancelDemo;
-  action.sa_flags = SA_RESTART;
-  ::sigaction(SIGINT, &action, nullptr);
-  ::sigaction(SIGTERM, &action, nullptr);
+  const std::atomic<bool>& cancel = cancelOnInterrupt();
   auto scan = runScan(
-      scanParams, [](const std::string& line) { printLine("      " + line); }, g_demoCancel);
+      scanParams, [](const std::string& line) { printLine("      " + line); }, cancel);
   (*cell)->stop();  // the rest needs no device
   if (!scan) throw std::runtime_error("demo: " + scan.error().message);
   for (const std::string& w : scan->warnings) printLine("      warning: " + w);

@@ -3,13 +3,16 @@
 // configuration instead. Without a display it says so (`skinlaser demo` runs the flow headless).
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "commands.hpp"
 #include "gui/console.hpp"
@@ -55,6 +58,8 @@ std::optional<std::string> runGui(const GuiOptions& o) {
       wp.width > 8192 || wp.height > 8192) {
     throw std::runtime_error("gui: --size must be WIDTHxHEIGHT, at least 640x480: " + o.size);
   }
+  const bool bench = o.benchOrbitFrames > 0;
+  wp.vsync = !bench;
   auto window = render::Window::create(wp);
   if (!window) return window.error().message;
 
@@ -86,13 +91,18 @@ std::optional<std::string> runGui(const GuiOptions& o) {
 
   Console console(params);
   const Eigen::Vector4f background(0.11f, 0.12f, 0.14f, 1.0f);
-  std::string lastState;
+  constexpr int kBenchWarmUp = 10;
+  std::vector<double> frameSeconds;
+  auto previousSwap = std::chrono::steady_clock::now();
   for (int frame = 0; !(*window)->shouldClose() && !s_quit.load(); ++frame) {
-    (*window)->pollEvents(1.0 / 30.0);
+    // Idle, the console waits for input up to a frame's time (30 Hz); the benchmark never waits.
+    (*window)->pollEvents(bench ? 0.0 : 1.0 / 30.0);
+    if (bench) console.turnView(static_cast<float>(std::numbers::pi / 180.0), 0.0f);
     (*window)->beginFrame(background);
     console.frame(**window);
     (*window)->endFrame();
-    const bool last = o.frames > 0 && frame + 1 >= o.frames;
+    const bool last =
+        (o.frames > 0 && frame + 1 >= o.frames) || (bench && frame + 1 >= kBenchWarmUp + o.benchOrbitFrames);
     if (last && !o.screenshot.empty()) {
       auto image = (*window)->readFramebuffer();
       if (!image) throw std::runtime_error("gui: screenshot: " + image.error().message);
@@ -100,17 +110,30 @@ std::optional<std::string> runGui(const GuiOptions& o) {
       std::printf("gui: wrote %s\n", o.screenshot.c_str());
     }
     (*window)->swap();
-    if (frame % 15 == 0 || last) {
-      const std::string state = console.describeState();
-      if (state != lastState) {
-        writeState(o.stateFile, state);
-        lastState = state;
-      }
+    const auto now = std::chrono::steady_clock::now();
+    if (bench && frame >= kBenchWarmUp)
+      frameSeconds.push_back(std::chrono::duration<double>(now - previousSwap).count());
+    previousSwap = now;
+    if (!o.stateFile.empty()) {
+      // Every frame, with its number: a test waits for frames to pass between its synthetic inputs (ImGui
+      // reads the mouse once per frame, and a frame may take longer than a tap on a loaded machine).
+      writeState(o.stateFile, "frame " + std::to_string(frame) + "\n" + console.describeState());
     }
     if (last) break;
   }
   console.stop();
   writeState(o.stateFile, console.describeState());
+  if (bench && !frameSeconds.empty()) {
+    double total = 0;
+    for (double t : frameSeconds) total += t;
+    std::sort(frameSeconds.begin(), frameSeconds.end());
+    const auto at = [&](double q) {
+      return frameSeconds[static_cast<std::size_t>(q * double(frameSeconds.size() - 1))];
+    };
+    std::printf("bench: %zu frames at %dx%d, %s: %.1f fps, median %.2f ms, p95 %.2f ms\n", frameSeconds.size(),
+                wp.width, wp.height, console.describeView().c_str(), double(frameSeconds.size()) / total, 1e3 * at(0.5),
+                1e3 * at(0.95));
+  }
   return std::nullopt;
 }
 
@@ -128,6 +151,9 @@ void registerGuiCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--screenshot", o->screenshot, "write the window to this PNG at the last frame (with --frames)");
   cmd->add_option("--frames", o->frames, "quit after this many frames (0: when the window is closed)");
+  cmd->add_option("--bench-orbit", o->benchOrbitFrames,
+                  "benchmark: turn the view for N frames as fast as it draws, print the frame rate, quit")
+      ->check(CLI::Range(1, 100000));
   cmd->add_option("--state-file", o->stateFile, "keep the console's state (step, task, regions) in this file");
   cmd->callback([o] {
     if (auto noWindow = runGui(*o))

@@ -1,8 +1,6 @@
 // `skinlaser scan --out DIR`: scans the face with the robot and camera of the cell configuration (by default
 // the simulated cell, which `skinlaser sim` runs) and reconstructs it: DIR/frames/, DIR/cloud.ply,
 // DIR/scan.json (worker/scan_task.hpp). Ctrl-C cancels: the robot stops and the program ends.
-#include <signal.h>
-
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -12,17 +10,12 @@
 #include <string>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "pipeline/cell_config.hpp"
 #include "worker/scan_task.hpp"
 
 namespace skinlaser::app {
 namespace {
-
-std::atomic<bool> g_cancel{false};
-
-extern "C" void cancelScan(int) {
-  g_cancel.store(true);
-}
 
 struct ScanOptions {
   std::string outDir;
@@ -48,18 +41,14 @@ void runScanCommand(const ScanOptions& o) {
   params.outDir = o.outDir;
   params.landmarker.modelPath = o.modelPath;
 
-  struct sigaction action {};
-  action.sa_handler = cancelScan;
-  action.sa_flags = SA_RESTART;
-  ::sigaction(SIGINT, &action, nullptr);
-  ::sigaction(SIGTERM, &action, nullptr);
+  const std::atomic<bool>& cancel = cancelOnInterrupt();
   auto summary = runScan(
       params,
       [](const std::string& line) {
         std::printf("%s\n", line.c_str());
         std::fflush(stdout);
       },
-      g_cancel);
+      cancel);
   if (!summary) throw std::runtime_error(summary.error().message);
   for (const std::string& w : summary->warnings) std::printf("warning: %s\n", w.c_str());
   std::printf(

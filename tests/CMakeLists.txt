@@ -201,6 +201,9 @@ if(LASER_BUILD_BENCHMARKS)
   add_executable(lasso_bench bench/lasso_bench.cpp)
   target_link_libraries(lasso_bench PRIVATE skinlaser::pipeline benchmark::benchmark skinlaser::options)
   add_dependencies(lasso_bench skinlaser_assets)
+  add_executable(bench_cloud bench/bench_cloud.cpp)
+  target_link_libraries(bench_cloud PRIVATE skinlaser::pipeline skinlaser::options)
+  add_dependencies(bench_cloud skinlaser_assets)
 endif()
 laser_add_test(screen_selection_test
   SOURCES unit/screen_selection_test.cpp

@@ -119,10 +119,10 @@ void Console::recordControl(const std::string& name) {
 }
 
 void Console::stop() {
-  const bool running = m_runner.status().running;
+  const TaskRunner::Status status = m_runner.status();
   m_runner.cancel();
-  m_message = running ? "STOP: the running " + m_runner.status().name + " was asked to stop (the robot stops)"
-                      : "STOP: nothing was running";
+  m_message = status.running ? "STOP: the running " + status.name + " was asked to stop (the robot stops)"
+                             : "STOP: nothing was running";
   m_messageIsError = false;
 }
 
@@ -164,12 +164,12 @@ void Console::startScan() {
 }
 
 void Console::pickUpResults(render::Window& window) {
-  const TaskRunner::Status status = m_runner.status();
+  const TaskRunner::Status& status = m_status;  // read once per frame
   if (status.finished && status.generation != m_pickedGeneration) {
     m_pickedGeneration = status.generation;
     if (status.failed) {
       m_message = status.error;
-      m_messageIsError = true;
+      m_messageIsError = !status.cancelled;  // the operator's STOP is not an error
     } else if (status.name == "scan" && m_pending) {
       openScan(std::move(*m_pending));
       m_pending.reset();
@@ -207,7 +207,7 @@ void Console::checkPlanStillValid() {
 
 void Console::updateOverlay() {
   std::size_t visited = 0;
-  if (m_dryRun && m_runner.status().name == "dry_run") visited = m_dryRun->visited.load();
+  if (m_dryRun && m_status.name == "dry_run") visited = m_dryRun->visited.load();
   std::optional<std::size_t> tool = m_planStep.advanceAnimation(ImGui::GetIO().DeltaTime);
   if (!m_planStep.animate && visited > 0 && m_planStep.plan()) {
     // The tool at the last shot the dry run reached (counted over reachable shots; find it in plan order).
@@ -351,6 +351,7 @@ void Console::showCloud(bool refit) {
 
 void Console::frame(render::Window& window) {
   m_controls.clear();
+  m_status = m_runner.status();
   pickUpResults(window);
   const ImGuiIO& io = ImGui::GetIO();
   const float width = io.DisplaySize.x, height = io.DisplaySize.y;
@@ -450,7 +451,7 @@ void Console::drawStartStop(float left, float top, float width, float height) {
   ImGui::Begin("Treatment", nullptr,
                ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings);
-  const TaskRunner::Status status = m_runner.status();
+  const TaskRunner::Status& status = m_status;  // read once per frame
   const bool canStart = m_planStep.plan() && shotCount(*m_planStep.plan(), true) > 0 && !status.running;
   ImGui::PushStyleColor(ImGuiCol_Text, kMutedText);
   if (canStart) {
@@ -484,7 +485,7 @@ void Console::drawPlanFigures(float left, float top) {
 }
 
 void Console::drawScanPanel() {
-  const TaskRunner::Status status = m_runner.status();
+  const TaskRunner::Status& status = m_status;  // read once per frame
   const bool scanning = status.running;
   ImGui::TextWrapped("Cell: %s", m_params.cellDescription.c_str());
   ImGui::TextWrapped("%d viewpoints, %.0f deg apart, %.0f mm from the face", m_params.config.scan.viewpoints,
@@ -498,11 +499,15 @@ void Console::drawScanPanel() {
 
 void Console::drawTaskLog(const TaskRunner::Status& status, const char* what) {
   ImGui::Separator();
-  ImGui::Text("%s %s", what, status.running ? "running" : (status.failed ? "failed" : "finished"));
+  ImGui::Text("%s %s", what,
+              status.running     ? "running"
+              : status.cancelled ? "stopped"
+              : status.failed    ? "failed"
+                                 : "finished");
   ImGui::BeginChild("progress", ImVec2(0, 0), true);
   for (const std::string& line : status.lines) ImGui::TextWrapped("%s", line.c_str());
   if (status.failed) {
-    ImGui::PushStyleColor(ImGuiCol_Text, kErrorText);
+    ImGui::PushStyleColor(ImGuiCol_Text, status.cancelled ? kMutedText : kErrorText);
     ImGui::TextWrapped("%s", status.error.c_str());
     ImGui::PopStyleColor();
   }
@@ -552,7 +557,7 @@ void Console::drawPlanPanel() {
     ImGui::TextWrapped("Scan a face and select regions first.");
     return;
   }
-  const TaskRunner::Status status = m_runner.status();
+  const TaskRunner::Status& status = m_status;  // read once per frame
   std::size_t selected = 0;
   for (FaceRegion r : kFaceRegions) {
     const auto k = static_cast<std::size_t>(r);
@@ -572,7 +577,7 @@ void Console::drawPlanPanel() {
 }
 
 void Console::drawTreatPanel() {
-  const TaskRunner::Status status = m_runner.status();
+  const TaskRunner::Status& status = m_status;  // read once per frame
   if (!m_planStep.plan()) {
     ImGui::TextWrapped("No plan: %s. Make one in step 4.", m_planStep.noPlanReason().c_str());
   } else {
@@ -624,7 +629,7 @@ void Console::drawStatusBar(float top, float width, float height) {
   ImGui::Begin("Status", nullptr,
                ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings);
-  const TaskRunner::Status status = m_runner.status();
+  const TaskRunner::Status& status = m_status;  // read once per frame
   std::string robot = "idle (connects for a task)";
   if (status.running && status.name == "scan") robot = "scanning";
   if (status.running && status.name == "dry_run" && m_dryRun) {
@@ -641,15 +646,20 @@ void Console::drawStatusBar(float top, float width, float height) {
   ImGui::End();
 }
 
+std::string Console::describeView() const {
+  return m_view.empty() ? std::string("no cloud") : std::to_string(m_shown.size()) + " points";
+}
+
 std::string Console::describeState() const {
   std::ostringstream s;
   const TaskRunner::Status status = m_runner.status();
   s << "step " << stepName(m_step) << "\n";
   s << "task " << (status.generation == 0 ? "none" : status.name) << " "
-    << (status.running    ? "running"
-        : status.failed   ? "failed"
-        : status.finished ? "done"
-                          : "-")
+    << (status.running     ? "running"
+        : status.cancelled ? "cancelled"
+        : status.failed    ? "failed"
+        : status.finished  ? "done"
+                           : "-")
     << "\n";
   if (status.failed) s << "error " << status.error << "\n";
   if (m_scan) {

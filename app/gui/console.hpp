@@ -56,6 +56,10 @@ class Console {
   void frame(render::Window& window);
   /// The operator's STOP: cancels whatever runs (the scan stops the robot).
   void stop();
+  /// Turns the 3D view (radians), as the on-screen buttons do (the frame-rate benchmark).
+  void turnView(float yaw, float pitch) { m_view.orbitBy(yaw, pitch); }
+  /// What the 3D view shows, e.g. "300127 points".
+  std::string describeView() const;
   /// One line per fact the console shows (for the log and the GUI test): step, task, cloud, regions, and
   /// where each control is on screen ("control start_scan X Y W H").
   std::string describeState() const;
@@ -86,6 +90,7 @@ class Console {
 
   ConsoleParams m_params;
   TaskRunner m_runner;
+  TaskRunner::Status m_status;             ///< the runner's status, read at the start of each frame
   std::shared_ptr<ScanOutcome> m_pending;  ///< written by the task; taken by the UI
   std::shared_ptr<PlanOutcome> m_pendingPlan;
   std::shared_ptr<DryRunProgress> m_dryRun;  ///< shots the dry run reached (read while it runs)

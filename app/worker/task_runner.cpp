@@ -46,6 +46,7 @@ bool TaskRunner::start(std::string name, Body body) {
     if (!result) {
       m_status.failed = true;
       m_status.error = result.error().message;
+      m_status.cancelled = result.error().code == ErrorCode::Cancelled;
     }
   });
   return true;

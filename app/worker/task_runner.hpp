@@ -25,6 +25,7 @@ class TaskRunner {
     bool running = false;
     bool finished = false;           ///< the last task ended (ok or not)
     bool failed = false;             ///< it ended with an error (or was cancelled)
+    bool cancelled = false;          ///< of those, it ended because it was asked to stop (ErrorCode::Cancelled)
     std::string error;               ///< its message
     std::vector<std::string> lines;  ///< its progress lines, oldest first (the last 200)
     std::uint64_t generation = 0;    ///< counts tasks started; a new value means a new task

@@ -103,17 +103,77 @@ Expected<std::vector<Eigen::Vector2d>> faceRegionPolygon(FaceRegion region, cons
   return poly;
 }
 
+namespace {
+
+// Whether the edge from a to b crosses the ray from p towards +x (the even-odd rule's test; an edge's lower
+// end counts, its upper end does not).
+bool crossesRay(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
+  if ((a.y() > p.y()) == (b.y() > p.y())) return false;
+  const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
+  return p.x() < x;
+}
+
+}  // namespace
+
 bool insidePolygon(std::span<const Eigen::Vector2d> polygon, const Eigen::Vector2d& p) {
   bool inside = false;
   for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    const Eigen::Vector2d& a = polygon[i];
-    const Eigen::Vector2d& b = polygon[j];
-    if ((a.y() > p.y()) != (b.y() > p.y())) {
-      const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
-      if (p.x() < x) inside = !inside;
-    }
+    if (crossesRay(polygon[i], polygon[j], p)) inside = !inside;
   }
   return inside;
+}
+
+PolygonBands::PolygonBands(std::span<const Eigen::Vector2d> polygon) : m_vertices(polygon.begin(), polygon.end()) {
+  const std::size_t n = m_vertices.size();
+  if (n == 0) return;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Eigen::Vector2d& v : m_vertices) {
+    lo = std::min(lo, v.y());
+    hi = std::max(hi, v.y());
+  }
+  if (!(hi > lo) || !std::isfinite(hi - lo)) {
+    m_bandStart.assign(2, 0);  // no area: nothing is inside (insidePolygon finds no crossing either)
+    return;
+  }
+  const std::size_t bands = std::clamp<std::size_t>(2 * n, 1, 4096);
+  m_lo = lo;
+  m_hi = hi;
+  m_bandHeight = (hi - lo) / static_cast<double>(bands);
+  auto bandOf = [&](double y) {
+    const double b = std::floor((y - m_lo) / m_bandHeight);
+    return static_cast<std::size_t>(std::clamp(b, 0.0, static_cast<double>(bands - 1)));
+  };
+  // Counting sort of (band, edge): first the counts, then the edges.
+  std::vector<std::uint32_t> count(bands + 1, 0);
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const double y0 = std::min(m_vertices[i].y(), m_vertices[j].y()),
+                 y1 = std::max(m_vertices[i].y(), m_vertices[j].y());
+    for (std::size_t b = bandOf(y0); b <= bandOf(y1); ++b) ++count[b + 1];
+  }
+  for (std::size_t b = 0; b < bands; ++b) count[b + 1] += count[b];
+  m_bandStart = count;
+  m_edges.resize(count[bands]);
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const double y0 = std::min(m_vertices[i].y(), m_vertices[j].y()),
+                 y1 = std::max(m_vertices[i].y(), m_vertices[j].y());
+    for (std::size_t b = bandOf(y0); b <= bandOf(y1); ++b) m_edges[count[b]++] = static_cast<std::uint32_t>(i);
+  }
+}
+
+bool PolygonBands::inside(const Eigen::Vector2d& p) const {
+  const std::size_t n = m_vertices.size();
+  if (n < 3 || m_bandStart.size() < 2) return false;
+  const std::size_t bands = m_bandStart.size() - 1;
+  // No edge spans a height outside [lo, hi) (nor a NaN): insidePolygon finds no crossing there either.
+  if (!(p.y() >= m_lo) || !(p.y() < m_hi)) return false;
+  const double band = std::floor((p.y() - m_lo) / m_bandHeight);
+  const std::size_t b = static_cast<std::size_t>(std::clamp(band, 0.0, static_cast<double>(bands - 1)));
+  bool in = false;
+  for (std::uint32_t k = m_bandStart[b]; k < m_bandStart[b + 1]; ++k) {
+    const std::size_t i = m_edges[k], j = i == 0 ? n - 1 : i - 1;
+    if (crossesRay(m_vertices[i], m_vertices[j], p)) in = !in;
+  }
+  return in;
 }
 
 Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, const Landmarks2d& landmarks,

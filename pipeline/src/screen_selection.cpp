@@ -59,39 +59,68 @@ Expected<std::vector<std::uint8_t>> selectInPolygon(std::span<const SurfacePoint
   if (params.depthCell < 1 || !(params.depthTolerance >= 0)) {
     return makeError(ErrorCode::InvalidArgument, "selection: depth cell must be >= 1 px and tolerance >= 0");
   }
-  std::vector<ScreenPoint> screen(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (points[i].x.allFinite()) screen[i] = projectToScreen(view, points[i].x.cast<double>());
+  // One matrix from world to clip (the same projection as projectToScreen), the depth from the view's row.
+  const Eigen::Matrix4d toClip = view.projection * view.view;
+  const Eigen::RowVector4d depthRow = -view.view.row(2);
+  const double halfW = 0.5 * view.width, halfH = 0.5 * view.height;
+  // Pixel and depth of a point in front of the eye and within the depth range; false otherwise.
+  auto project = [&](const Eigen::Vector3f& xf, Eigen::Vector2d& pixel, double& depth) {
+    if (!xf.allFinite()) return false;
+    const Eigen::Vector4d x(xf.x(), xf.y(), xf.z(), 1.0);
+    const Eigen::Vector4d clip = toClip * x;
+    if (!(clip.w() > 1e-12)) return false;
+    const double inv = 1.0 / clip.w();
+    const double z = clip.z() * inv;
+    if (!(z >= -1 && z <= 1)) return false;
+    pixel = {(clip.x() * inv + 1) * halfW, (1 - clip.y() * inv) * halfH};
+    depth = depthRow.dot(x);
+    return true;
+  };
+  const PolygonBands inside(polygon);
+  auto inPolygon = [&](const Eigen::Vector2d& q) {
+    return q.x() >= lo.x() && q.y() >= lo.y() && q.x() <= hi.x() && q.y() <= hi.y() && inside.inside(q);
+  };
+  const auto n = static_cast<std::ptrdiff_t>(points.size());
+  std::vector<std::uint8_t> mask(points.size(), 0);
+  if (!params.visibleOnly) {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      Eigen::Vector2d q;
+      double depth = 0;
+      if (project(points[static_cast<std::size_t>(i)].x, q, depth) && inPolygon(q))
+        mask[static_cast<std::size_t>(i)] = 1;
+    }
+    return mask;
   }
+  // Visible only: the nearest depth in each cell of the view first, then the points inside that are near it.
   const int cell = params.depthCell;
   const int gw = view.width / cell + 1, gh = view.height / cell + 1;
   auto cellOf = [&](const Eigen::Vector2d& px) {
     if (px.x() < 0 || px.y() < 0 || px.x() >= view.width || px.y() >= view.height) return -1;
     return static_cast<int>(px.y()) / cell * gw + static_cast<int>(px.x()) / cell;
   };
-  std::vector<float> zbuf;
-  if (params.visibleOnly) {
-    zbuf.assign(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh), std::numeric_limits<float>::infinity());
-    for (const ScreenPoint& s : screen) {
-      const int c = s.inFront ? cellOf(s.pixel) : -1;
-      if (c >= 0)
-        zbuf[static_cast<std::size_t>(c)] = std::min(zbuf[static_cast<std::size_t>(c)], static_cast<float>(s.depth));
-    }
-  }
-  std::vector<std::uint8_t> mask(points.size(), 0);
+  std::vector<int> cells(points.size(), -1);
+  std::vector<float> depths(points.size(), 0.0f);
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(points.size()); ++si) {
-    const auto i = static_cast<std::size_t>(si);
-    const ScreenPoint& s = screen[i];
-    if (!s.inFront) continue;
-    const Eigen::Vector2d& q = s.pixel;
-    if (q.x() < lo.x() || q.y() < lo.y() || q.x() > hi.x() || q.y() > hi.y()) continue;
-    if (!insidePolygon(polygon, q)) continue;
-    if (params.visibleOnly) {
-      const int c = cellOf(q);
-      if (c < 0 || s.depth > zbuf[static_cast<std::size_t>(c)] + params.depthTolerance) continue;
-    }
-    mask[i] = 1;
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    Eigen::Vector2d q;
+    double depth = 0;
+    const auto k = static_cast<std::size_t>(i);
+    if (!project(points[k].x, q, depth)) continue;
+    cells[k] = cellOf(q);
+    depths[k] = static_cast<float>(depth);
+    if (cells[k] >= 0 && inPolygon(q)) mask[k] = 1;
+  }
+  std::vector<float> zbuf(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh),
+                          std::numeric_limits<float>::infinity());
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (cells[k] >= 0)
+      zbuf[static_cast<std::size_t>(cells[k])] = std::min(zbuf[static_cast<std::size_t>(cells[k])], depths[k]);
+  }
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (mask[k] && depths[k] > zbuf[static_cast<std::size_t>(cells[k])] + params.depthTolerance) mask[k] = 0;
   }
   return mask;
 }

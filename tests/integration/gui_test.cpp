@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "background_cli.hpp"
 #include "pipeline/image.hpp"
@@ -101,6 +102,32 @@ int run(const std::string& command) {
   return std::system(command.c_str());
 }
 
+/// Waits until the console has drawn `frames` more frames (its state file carries the frame number).
+bool waitFrames(const std::string& statePath, long frames) {
+  auto frameNow = [&] {
+    long n = -1;
+    std::istringstream(parseState(readFile(statePath))["frame"]) >> n;
+    return n;
+  };
+  const long start = frameNow();
+  const auto end = std::chrono::steady_clock::now() + 60s;
+  while (std::chrono::steady_clock::now() < end) {
+    if (start >= 0 && frameNow() >= start + frames) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return false;
+}
+
+/// Synthetic input one step at a time ("mousemove X Y", "mousedown 1", ...), each followed by two of the
+/// console's frames: ImGui reads the mouse once per frame, so no step falls between two reads unseen
+/// however slowly the machine draws.
+bool input(const std::string& statePath, const std::vector<std::string>& steps) {
+  for (const std::string& step : steps) {
+    if (run("xdotool " + step) != 0 || !waitFrames(statePath, 2)) return false;
+  }
+  return true;
+}
+
 /// Taps the middle of a control the console reported.
 bool tap(const std::string& statePath, const std::string& control) {
   const auto state = parseState(readFile(statePath));
@@ -108,8 +135,8 @@ bool tap(const std::string& statePath, const std::string& control) {
   if (it == state.end()) return false;
   int x = 0, y = 0, w = 0, h = 0;
   std::istringstream(it->second) >> x >> y >> w >> h;
-  return run("xdotool mousemove " + std::to_string(x + w / 2) + " " + std::to_string(y + h / 2) +
-             " sleep 0.1 mousedown 1 sleep 0.15 mouseup 1") == 0;
+  return input(statePath, {"mousemove " + std::to_string(x + w / 2) + " " + std::to_string(y + h / 2), "mousedown 1",
+                           "mouseup 1"});
 }
 
 void screenshot(const std::string& name) {
@@ -158,10 +185,9 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
   auto at = [&](double fx, double fy) {
     return std::to_string(vx + int(fx * vw)) + " " + std::to_string(vy + int(fy * vh));
   };
-  ASSERT_EQ(run("xdotool mousemove " + at(0.25, 0.12) + " sleep 0.3 mousedown 1 sleep 0.2 mousemove " + at(0.55, 0.12) +
-                " sleep 0.2 mousemove " + at(0.55, 0.33) + " sleep 0.2 mousemove " + at(0.25, 0.33) +
-                " sleep 0.2 mousemove " + at(0.25, 0.14) + " sleep 0.3 mouseup 1"),
-            0);
+  ASSERT_TRUE(input(state, {"mousemove " + at(0.25, 0.12), "mousedown 1", "mousemove " + at(0.55, 0.12),
+                            "mousemove " + at(0.55, 0.33), "mousemove " + at(0.25, 0.33), "mousemove " + at(0.25, 0.14),
+                            "mouseup 1"}));
   ASSERT_TRUE(waitForState(state, "clean", "edits 1", 30s)) << readFile(state);
   const auto [afterLasso, total2] = shownPoints();
   EXPECT_EQ(total2, total);
@@ -261,7 +287,7 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
 
   // STOP is always there and answers: the dry run ends, cancelled, and the robot stands.
   ASSERT_TRUE(tap(state, "stop"));
-  EXPECT_TRUE(waitForState(state, "task", "dry_run failed", 60s)) << readFile(state);
+  EXPECT_TRUE(waitForState(state, "task", "dry_run cancelled", 60s)) << readFile(state);
   EXPECT_TRUE(waitForState(state, "error", "stopped by the operator", 10s)) << readFile(state);
   EXPECT_TRUE(waitForState(state, "message", "stopped by the operator", 10s)) << readFile(state);
   std::istringstream stopped(parseState(readFile(state))["dry_run"]);

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
+#include "pipeline/face_regions.hpp"
 #include "surface_patch.hpp"
 
 using namespace skinlaser;
@@ -105,4 +107,41 @@ TEST(ScreenSelection, BadInputIsRefused) {
   auto m = selectInPolygon(nan, std::vector<Eigen::Vector2d>{{0, 0}, {640, 0}, {320, 480}}, view);
   ASSERT_TRUE(m);
   EXPECT_EQ((*m)[0], 0);
+}
+
+// The banded test gives insidePolygon's answer, point for point: random free-hand-like loops (self-crossing
+// ones too) and points on a pixel grid, at vertices' heights and on vertices.
+TEST(PolygonBands, AgreesWithRayCastingEverywhere) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::size_t tested = 0, inside = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int corners = 3 + trial * 5;
+    std::vector<Eigen::Vector2d> polygon;
+    for (int i = 0; i < corners; ++i) {
+      const double a = 2 * 3.14159265358979 * i / corners, r = 100 + 80 * u(rng);
+      Eigen::Vector2d v(300 + r * std::cos(a), 200 + r * std::sin(a));
+      if (trial % 4 == 3) v = {400 * u(rng), 400 * u(rng)};  // a tangle
+      if (trial % 5 == 4) v = v.array().round();             // on pixel corners: equal heights
+      polygon.push_back(v);
+    }
+    const PolygonBands bands(polygon);
+    std::vector<Eigen::Vector2d> probes;
+    for (double y = -5; y <= 405; y += 2.5)
+      for (double x = -5; x <= 605; x += 2.5) probes.emplace_back(x, y);
+    for (const Eigen::Vector2d& v : polygon) {
+      probes.push_back(v);
+      probes.emplace_back(v.x() - 0.5, v.y());
+      probes.emplace_back(v.x() + 0.5, v.y());
+    }
+    probes.emplace_back(NAN, 100.0);
+    probes.emplace_back(100.0, NAN);
+    for (const Eigen::Vector2d& p : probes) {
+      const bool expected = insidePolygon(polygon, p);
+      ASSERT_EQ(bands.inside(p), expected) << "trial " << trial << " at " << p.transpose();
+      inside += expected;
+      ++tested;
+    }
+  }
+  EXPECT_GT(inside, tested / 10);  // the probes were not all outside
 }

@@ -50,6 +50,7 @@ TEST(TaskRunner, CancelReachesTheTaskAndErrorsAndExceptionsBecomeItsError) {
   runner.wait();
   EXPECT_TRUE(runner.status().failed);
   EXPECT_EQ(runner.status().error, "cancelled by the operator");
+  EXPECT_TRUE(runner.status().cancelled);  // shown as stopped, not as an error
 
   // The next task starts with the flag cleared; an exception does not leave its thread.
   ASSERT_TRUE(runner.start("throw", [](const TaskRunner::Progress&, const std::atomic<bool>& cancel) -> Expected<void> {
@@ -59,6 +60,7 @@ TEST(TaskRunner, CancelReachesTheTaskAndErrorsAndExceptionsBecomeItsError) {
   runner.wait();
   EXPECT_TRUE(runner.status().failed);
   EXPECT_NE(runner.status().error.find("disk full"), std::string::npos) << runner.status().error;
+  EXPECT_FALSE(runner.status().cancelled);
   EXPECT_EQ(runner.status().generation, 2u);
 }
 

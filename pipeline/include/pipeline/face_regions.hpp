@@ -65,6 +65,21 @@ Expected<std::vector<Eigen::Vector2d>> faceRegionPolygon(FaceRegion region, cons
 /// Even-odd ray casting.
 bool insidePolygon(std::span<const Eigen::Vector2d> polygon, const Eigen::Vector2d& p);
 
+/// insidePolygon for many points against one polygon: its edges are bucketed into horizontal bands, and a
+/// test looks only at the edges whose height spans the point's band (a free-hand lasso of a hundred corners
+/// has two to four there). The same arithmetic on the same edges: the result equals insidePolygon's.
+class PolygonBands {
+ public:
+  explicit PolygonBands(std::span<const Eigen::Vector2d> polygon);
+  bool inside(const Eigen::Vector2d& p) const;
+
+ private:
+  std::vector<Eigen::Vector2d> m_vertices;
+  double m_lo = 0, m_hi = 0, m_bandHeight = 1;
+  std::vector<std::uint32_t> m_bandStart;  ///< m_edges[m_bandStart[b] .. m_bandStart[b + 1]) span band b
+  std::vector<std::uint32_t> m_edges;      ///< edge i runs from vertex i to vertex i - 1 (wrapping)
+};
+
 /// The frontal view the landmarks were found in: intrinsics and the camera pose in the cloud's frame.
 struct FrontalView {
   CameraIntrinsics intrinsics;
