@@ -60,6 +60,7 @@ std::optional<std::string> runGui(const GuiOptions& o) {
   }
   const bool bench = o.benchOrbitFrames > 0;
   wp.vsync = !bench;
+  wp.samples = o.msaa;
   auto window = render::Window::create(wp);
   if (!window) return window.error().message;
 
@@ -151,6 +152,9 @@ void registerGuiCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--screenshot", o->screenshot, "write the window to this PNG at the last frame (with --frames)");
   cmd->add_option("--frames", o->frames, "quit after this many frames (0: when the window is closed)");
+  cmd->add_option("--msaa", o->msaa, "multisampling of the 3D view (0, 2, 4, 8; 4 looks smoother on a GPU)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({0, 2, 4, 8}));
   cmd->add_option("--bench-orbit", o->benchOrbitFrames,
                   "benchmark: turn the view for N frames as fast as it draws, print the frame rate, quit")
       ->check(CLI::Range(1, 100000));

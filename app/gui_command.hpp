@@ -19,6 +19,7 @@ struct GuiOptions {
   int frames = 0;
   std::string stateFile;
   std::string size = "1280x800";
+  int msaa = 0;  ///< window multisampling (render::WindowParams::samples)
   /// Benchmark: turn the view one degree per frame for this many frames, as fast as it draws (no vsync, no
   /// waiting for input), print the frame rate and quit. 0: off.
   int benchOrbitFrames = 0;

@@ -97,7 +97,13 @@ Expected<void> CloudView::frame(render::Window& window, float left, float top, f
   render::ViewParams view{m_camera.viewMatrix(), projection, static_cast<int>(width), static_cast<int>(height)};
   render::PointStyle style;
   const float pixelsPerUnit = 0.5f * projection(1, 1) * height / m_camera.distance();
-  style.pointSizePx = std::clamp(std::round(2.5f * m_spacing * pixelsPerUnit), 1.0f, 16.0f);
+  style.pointSizePx = std::clamp(2.5f * m_spacing * pixelsPerUnit, 1.0f, 16.0f);
+  // While the view moves (and a few frames after), a subsample keeps the frame rate up; at rest, every point.
+  const bool moved = !view.view.isApprox(m_lastView, 1e-7f) || !projection.isApprox(m_lastProjection, 1e-7f);
+  m_lastView = view.view;
+  m_lastProjection = projection;
+  m_stillFrames = moved ? 0 : m_stillFrames + 1;
+  if (m_stillFrames < kFramesToSettle) style.maxPoints = kMovingPointBudget;
   if (auto drawn = m_drawable->draw(view, style); !drawn) return drawn;
   if (!m_overlay) return {};
   render::MeshStyle overlayStyle;

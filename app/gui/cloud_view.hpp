@@ -49,6 +49,12 @@ class CloudView {
   Eigen::Matrix4f m_model = Eigen::Matrix4f::Identity();
   int m_width = 1, m_height = 1;
   bool m_leftDragOrbits = true;
+  /// Points drawn while the view moves (render::PointStyle::maxPoints), and the still frames after which
+  /// all are drawn again.
+  static constexpr std::size_t kMovingPointBudget = 40000;
+  static constexpr int kFramesToSettle = 3;
+  Eigen::Matrix4f m_lastView = Eigen::Matrix4f::Zero(), m_lastProjection = Eigen::Matrix4f::Zero();
+  int m_stillFrames = 0;
 };
 
 }  // namespace skinlaser::app

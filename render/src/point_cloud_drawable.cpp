@@ -1,4 +1,6 @@
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "gl_util.hpp"
@@ -53,6 +55,21 @@ void main() {
 }
 )";
 
+constexpr int kLevels = 4;  // subsamples of 1/2, 1/4, 1/8, 1/16
+
+/// Vertex indices ordered so that each prefix of n / 2^l (l <= kLevels) holds every 2^l-th vertex: those
+/// divisible by 16 first, then the other multiples of 8, of 4, of 2, then the odd ones.
+std::vector<std::uint32_t> subsamplingOrder(std::size_t n) {
+  std::vector<std::uint32_t> order;
+  order.reserve(n);
+  for (std::size_t i = 0; i < n; i += std::size_t{1} << kLevels) order.push_back(static_cast<std::uint32_t>(i));
+  for (int level = kLevels - 1; level >= 0; --level) {
+    const std::size_t step = std::size_t{1} << level;
+    for (std::size_t i = step; i < n; i += 2 * step) order.push_back(static_cast<std::uint32_t>(i));
+  }
+  return order;
+}
+
 struct PointVertex {
   float position[3];
   float normal[3];
@@ -65,12 +82,14 @@ struct PointCloudDrawable::Impl {
   GLuint program = 0;
   GLuint vao = 0;
   GLuint vbo = 0;
+  GLuint ebo = 0;  ///< the vertices in subsampling order: every 2^L-th first (L = kLevels), then the rest
   GLsizei count = 0;
   bool hasColors = false;
   Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
 
   ~Impl() {
     glDeleteBuffers(1, &vbo);
+    glDeleteBuffers(1, &ebo);
     glDeleteVertexArrays(1, &vao);
     glDeleteProgram(program);
   }
@@ -110,6 +129,10 @@ Expected<PointCloudDrawable> PointCloudDrawable::create(const Cloud& cloud) {
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(PointVertex, normal)));
   glEnableVertexAttribArray(2);
   glVertexAttribPointer(2, 3, GL_UNSIGNED_BYTE, GL_TRUE, stride, reinterpret_cast<void*>(offsetof(PointVertex, color)));
+  const std::vector<std::uint32_t> order = subsamplingOrder(vertices.size());
+  glGenBuffers(1, &impl->ebo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl->ebo);  // kept in the vertex array's state
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(order.size() * sizeof(std::uint32_t)), order.data(), GL_STATIC_DRAW);
   glBindVertexArray(0);
   if (auto ok = gl::checkError("uploading a point cloud"); !ok) return tl::unexpected(ok.error());
   return PointCloudDrawable(std::move(impl));
@@ -135,8 +158,14 @@ Expected<void> PointCloudDrawable::draw(const ViewParams& view, const PointStyle
   gl::setUniform(program, "uModelView", modelView);
   gl::setUniform(program, "uProjection", view.projection);
   gl::setUniform(program, "uNormalMatrix", gl::normalMatrix(modelView));
-  gl::setUniform(program, "uPointSizePx", std::max(style.pointSizePx, 1.0f));
-  gl::setUniform(program, "uWorldRadius", std::max(style.worldRadius, 0.0f));
+  // Level of detail: every k-th point (k a power of two, at most 2^kLevels), splats sqrt(k) wider.
+  std::size_t k = 1;
+  if (style.maxPoints > 0) {
+    while (k < (std::size_t{1} << kLevels) && std::size_t(m_impl->count) / k > style.maxPoints) k *= 2;
+  }
+  const float widen = std::sqrt(static_cast<float>(k));
+  gl::setUniform(program, "uPointSizePx", std::max(std::round(style.pointSizePx * widen), 1.0f));
+  gl::setUniform(program, "uWorldRadius", std::max(style.worldRadius * widen, 0.0f));
   gl::setUniform(program, "uPixelsPerUnit", 0.5f * view.projection(1, 1) * float(view.viewportHeight));
   gl::setUniform(program, "uLit", style.shading == Shading::Lambert ? 1 : 0);
   gl::setUniform(program, "uAmbient", style.ambient);
@@ -153,7 +182,12 @@ Expected<void> PointCloudDrawable::draw(const ViewParams& view, const PointStyle
   glDisable(GL_CULL_FACE);
   glEnable(GL_PROGRAM_POINT_SIZE);
   glBindVertexArray(m_impl->vao);
-  glDrawArrays(GL_POINTS, 0, m_impl->count);
+  if (k == 1) {
+    glDrawArrays(GL_POINTS, 0, m_impl->count);
+  } else {
+    const auto drawn = static_cast<GLsizei>((std::size_t(m_impl->count) + k - 1) / k);  // multiples of k
+    glDrawElements(GL_POINTS, drawn, GL_UNSIGNED_INT, nullptr);
+  }
   glBindVertexArray(0);
   glUseProgram(0);
   return gl::checkError("drawing a point cloud");

@@ -129,6 +129,7 @@ Expected<Image8> renderSnapshot(RenderContext& context, const SnapshotRequest& r
     if (!drawable) return tl::unexpected(drawable.error());
     drawable->setModelMatrix(request.model);
     PointStyle style;
+    style.maxPoints = request.maxPoints;
     // Spacing in the cloud's own frame (a rigid model matrix keeps it).
     Eigen::Vector3f ownLo = lo, ownHi = hi;
     bounds(*request.cloud, ownLo, ownHi);

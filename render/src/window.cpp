@@ -4,6 +4,8 @@
 // clang-format off
 #include "gl_util.hpp"  // the GL 3.3 core API first: GLFW must not pull in the legacy GL header
 #define GLFW_INCLUDE_NONE
+#include <algorithm>
+#include <cstdlib>
 #include <GLFW/glfw3.h>
 // clang-format on
 #include <backends/imgui_impl_glfw.h>
@@ -119,7 +121,7 @@ Expected<std::unique_ptr<Window>> Window::create(const WindowParams& params) {
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  glfwWindowHint(GLFW_SAMPLES, 4);
+  glfwWindowHint(GLFW_SAMPLES, std::clamp(params.samples, 0, 16));
   GLFWwindow* window = glfwCreateWindow(params.width, params.height, params.title.c_str(), nullptr, nullptr);
   if (window == nullptr) {
     const std::string why = g_lastGlfwError;

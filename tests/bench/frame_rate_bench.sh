@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Frame rate of the console's 3D view while it orbits a raw-scan-sized cloud (about 300 000 points, the
 # built-in head sampled densely) with the whole UI drawn, 1280x800, beside Open3D 0.16's viewer on the same
-# cloud, in one run on one X server (Xvfb; Mesa llvmpipe renders both). Target: >= 30 fps.
+# cloud, in one run on one X server (Xvfb; Mesa llvmpipe renders both). Target: >= 30 fps. While the view
+# moves the console draws a subsample of about 40 000 points with wider splats (CloudView), all of them at rest.
 #   tests/bench/frame_rate_bench.sh [BUILD_DIR] [FRAMES]
 set -euo pipefail
 build=${1:-build/release}
@@ -19,11 +20,20 @@ xvfb=$!
 sleep 1
 export DISPLAY=$display
 
-ours=$("$build/app/skinlaser" gui --no-sim --cloud "$work/head_300k.ply" --work "$work/sessions" \
-  --bench-orbit "$frames" | grep '^bench:')
-peer=$(/usr/bin/python3 "$here/open3d_viewer_fps.py" "$work/head_300k.ply" "$frames" 1280x800 2>/dev/null | grep '^open3d:')
-echo "skinlaser $ours"
+orbit() {
+  "$build/app/skinlaser" gui --no-sim --cloud "$work/head_300k.ply" --work "$work/sessions" --bench-orbit "$frames" "$@" |
+    grep '^bench:' || echo "bench: failed"
+}
+ours=$(orbit --msaa 0)
+ours_msaa=$(orbit --msaa 4)
+peer=$(/usr/bin/python3 "$here/open3d_viewer_fps.py" "$work/head_300k.ply" "$frames" 1280x800 2>&1 | tail -1)
+echo "skinlaser (no multisampling, the default) $ours"
+echo "skinlaser --msaa 4                        $ours_msaa"
 echo "$peer"
-ours_fps=$(sed -E 's/.*: ([0-9.]+) fps.*/\1/' <<<"$ours")
-peer_fps=$(sed -E 's/.*: ([0-9.]+) fps.*/\1/' <<<"$peer")
-echo "frame rate ratio (skinlaser / open3d): $(python3 -c "print(round($ours_fps / $peer_fps, 2))")"
+fps() { sed -nE 's/.*: ([0-9.]+) fps.*/\1/p' <<<"$1"; }
+if [ -n "$(fps "$peer")" ] && [ -n "$(fps "$ours")" ]; then
+  echo "frame rate ratio skinlaser / open3d: $(python3 -c "print(round($(fps "$ours") / $(fps "$peer"), 2))")" \
+    "(--msaa 4: $(python3 -c "print(round($(fps "$ours_msaa") / $(fps "$peer"), 2))"))"
+else
+  echo "no ratio: a viewer did not report (Open3D needs python3-open3d: apt-get install python3-open3d)"
+fi

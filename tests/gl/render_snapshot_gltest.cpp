@@ -128,6 +128,36 @@ TEST(Snapshot, RegionsAndPlanPreviewMatchGolden) {
   test::expectMatchesGolden(*image, "regions_and_plan_preview.png", kMaxThreshold, kMeanThreshold);
 }
 
+// The moving view's level of detail: an eighth of the points with wider splats still closes the surface
+// (the same pixels covered, within 3 %) and looks alike (mean difference small), while drawing fewer points.
+TEST(Snapshot, LevelOfDetailKeepsTheSurfaceClosed) {
+  const Cloud cloud = sphereCloud(200000);
+  SnapshotRequest request;
+  request.cloud = &cloud;
+  request.width = 640;
+  request.height = 400;
+  request.pointSizePx = 3.0f;
+  request.background = {0, 0, 0};
+  auto full = renderSnapshot(request);
+  ASSERT_TRUE(full) << full.error().message;
+  request.maxPoints = 25000;
+  auto coarse = renderSnapshot(request);
+  ASSERT_TRUE(coarse) << coarse.error().message;
+  auto covered = [](const Image8& image) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i + 2 < image.data.size(); i += 3)
+      n += image.data[i] + image.data[i + 1] + image.data[i + 2] > 0;
+    return n;
+  };
+  const double a = static_cast<double>(covered(*full)), b = static_cast<double>(covered(*coarse));
+  EXPECT_GT(a, 50000.0);
+  EXPECT_NEAR(b / a, 1.0, 0.03);
+  auto diff = compareImages(*full, *coarse);
+  ASSERT_TRUE(diff) << diff.error().message;
+  EXPECT_LT(diff->meanAbsDiff, 12.0);
+  EXPECT_GT(diff->differingPixels, 0u);  // it did draw differently (fewer, wider points)
+}
+
 TEST(Snapshot, TexturedLeePerrySmithFrontMatchesGolden) {
   auto mesh = loadTexturedLeePerrySmith();
   ASSERT_TRUE(mesh) << mesh.error().message;

@@ -32,6 +32,10 @@ struct PointStyle {
   Shading shading = Shading::Lambert;  ///< points without a normal (zero) are always drawn unlit
   float ambient = 0.3f;
   Rgb defaultColor = {200, 200, 200};  ///< used when the cloud has no colours
+  /// Level of detail: draw at most this many points, an even subsample (every k-th in the cloud's order,
+  /// k a power of two) with splats sqrt(k) times wider so the surface stays closed; 0 = all. Viewers use it
+  /// while the view moves: a software renderer spends most of a frame setting up each point.
+  std::size_t maxPoints = 0;
 };
 
 class PointCloudDrawable {

@@ -32,8 +32,9 @@ struct SnapshotRequest {
   float fovYDeg = 30.0f;
   float margin = 1.1f;  ///< fit: 1.0 = bounds touch the image border
   Rgb background = {48, 48, 56};
-  float pointSizePx = 0.0f;  ///< 0 = about 3x the points' mean spacing, in pixels (closes gaps of random sampling)
-  int samples = 4;           ///< MSAA samples (0 = none)
+  float pointSizePx = 0.0f;   ///< 0 = about 3x the points' mean spacing, in pixels (closes gaps of random sampling)
+  int samples = 4;            ///< MSAA samples (0 = none)
+  std::size_t maxPoints = 0;  ///< a cloud's level of detail (PointStyle::maxPoints), 0 = every point
 };
 
 /// Renders with a fresh headless context (created and destroyed inside; any context that was current

@@ -18,6 +18,9 @@ struct WindowParams {
   int width = 1280;   ///< px, the window's client area
   int height = 800;   ///< px
   bool vsync = true;  ///< swap on the display's refresh
+  /// Multisampling of the window (0: none). A software renderer (Mesa llvmpipe) spends more than twice the
+  /// time per frame with 4 samples; a GPU hardly notices.
+  int samples = 0;
   /// The UI font (TrueType) and its size in pixels; a missing file falls back to ImGui's built-in font
   /// scaled to about that size.
   std::string fontPath = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
