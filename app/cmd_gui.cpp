@@ -160,8 +160,10 @@ void registerGuiCommand(CLI::App& app) {
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--state-file", o->stateFile, "keep the console's state (step, task, regions) in this file");
   cmd->callback([o] {
-    if (auto noWindow = runGui(*o))
-      throw std::runtime_error("gui: " + *noWindow + " (`skinlaser demo` runs the flow headless)");
+    if (auto noWindow = runGui(*o)) {
+      throw std::runtime_error("gui: " + *noWindow +
+                               "; set DISPLAY, or run `skinlaser demo` for the same flow without a window");
+    }
   });
 }
 

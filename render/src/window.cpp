@@ -113,9 +113,7 @@ class GlfwWindow final : public Window {
 Expected<std::unique_ptr<Window>> Window::create(const WindowParams& params) {
   glfwSetErrorCallback(onGlfwError);
   if (glfwInit() != GLFW_TRUE) {
-    return makeError(ErrorCode::Unsupported,
-                     "window: no display to open a window on (" + g_lastGlfwError +
-                         "); set DISPLAY, or run `skinlaser demo` for the same flow without a window");
+    return makeError(ErrorCode::Unsupported, "no display to open a window on (" + g_lastGlfwError + ")");
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
