@@ -128,17 +128,24 @@ TEST(Cli, DemoScansSegmentsAndPlansHeadless) {
 
 TEST(Cli, DemoRefusesACellItCannotStart) {
   // Another process holds the demo's dashboard port: the demo says so and suggests another offset.
-  const int offset = 16000 + static_cast<int>(::getpid() % 3000) * 3;
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  ASSERT_GE(fd, 0);
-  const int yes = 1;
-  ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<std::uint16_t>(29999 + offset));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
-  ASSERT_EQ(::listen(fd, 1), 0);
+  int offset = -1, fd = -1;
+  for (int attempt = 0; attempt < 20 && offset < 0; ++attempt) {  // a port no other test holds
+    const int candidate = 16000 + static_cast<int>((::getpid() + 131 * attempt) % 3000) * 3;
+    fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0);
+    const int yes = 1;
+    ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<std::uint16_t>(29999 + candidate));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 && ::listen(fd, 1) == 0) {
+      offset = candidate;
+    } else {
+      ::close(fd);
+    }
+  }
+  ASSERT_GE(offset, 0) << "no free port to hold";
   const RunResult r = run("demo --headless --out " + kOut + "/demo_refused --port-offset " + std::to_string(offset));
   ::close(fd);
   EXPECT_NE(r.status, 0);
