@@ -84,12 +84,7 @@ Console::Console(ConsoleParams params) : m_params(std::move(params)) {
       // the operator. A cloud on its own is shown with its z axis up (the robot base frame's convention).
       if (auto frontal = readScanFrontal(opened.dir.string())) {
         opened.T_B_C = frontal->T_B_C;
-        FrontalView view;
-        view.intrinsics = frontal->intrinsics;
-        view.T_W_C = frontal->T_B_C;
-        if (auto regions = segmentFace(opened.cloud.points, frontal->landmarks, view)) {
-          opened.regions = std::move(*regions);
-        }
+        if (auto regions = segmentWithFrontal(opened.cloud.points, *frontal)) opened.regions = std::move(*regions);
       }
       openScan(std::move(opened));
       m_step = m_scan->regions ? ConsoleStep::Regions : ConsoleStep::Clean;

@@ -6,16 +6,23 @@
 
 namespace skinlaser {
 
+Expected<SegmentationResult> segmentWithFrontal(std::span<const SurfacePoint> points, const ScanFrontal& frontal,
+                                                const SegmentationParams& params) {
+  FrontalView view;
+  view.intrinsics = frontal.intrinsics;
+  view.T_W_C = frontal.T_B_C;
+  auto segmented = segmentFace(points, frontal.landmarks, view, params);
+  if (!segmented) return makeError(segmented.error().code, "segment: " + segmented.error().message);
+  return segmented;
+}
+
 Expected<SegmentedScan> segmentScanFolder(const std::filesystem::path& dir, const SegmentationParams& params) {
   auto cloud = readCloud((dir / "cloud.ply").string());
   if (!cloud) return tl::unexpected(cloud.error());
   auto frontal = readScanFrontal(dir.string());
   if (!frontal) return tl::unexpected(frontal.error());
-  FrontalView view;
-  view.intrinsics = frontal->intrinsics;
-  view.T_W_C = frontal->T_B_C;
-  auto segmented = segmentFace(cloud->points, frontal->landmarks, view, params);
-  if (!segmented) return makeError(segmented.error().code, "segment: " + segmented.error().message);
+  auto segmented = segmentWithFrontal(cloud->points, *frontal, params);
+  if (!segmented) return tl::unexpected(segmented.error());
   return SegmentedScan{std::move(*cloud), *frontal, std::move(*segmented)};
 }
 

@@ -30,16 +30,39 @@ ScreenView screenViewFromCamera(const CameraIntrinsics& k, const Pose& T_W_C, do
   return v;
 }
 
+namespace {
+
+/// World -> screen in one matrix (clip = P V x), the depth from the view's third row.
+class ScreenProjector {
+ public:
+  explicit ScreenProjector(const ScreenView& view)
+      : m_toClip(view.projection * view.view),
+        m_depthRow(-view.view.row(2)),
+        m_halfW(0.5 * view.width),
+        m_halfH(0.5 * view.height) {}
+
+  ScreenPoint operator()(const Eigen::Vector3d& p) const {
+    ScreenPoint out;
+    const Eigen::Vector4d x = p.homogeneous();
+    const Eigen::Vector4d clip = m_toClip * x;
+    out.depth = m_depthRow.dot(x);
+    if (!(clip.w() > 1e-12)) return out;
+    const double inv = 1.0 / clip.w(), z = clip.z() * inv;
+    out.inFront = z >= -1 && z <= 1;
+    out.pixel = {(clip.x() * inv + 1) * m_halfW, (1 - clip.y() * inv) * m_halfH};
+    return out;
+  }
+
+ private:
+  Eigen::Matrix4d m_toClip;
+  Eigen::RowVector4d m_depthRow;
+  double m_halfW, m_halfH;
+};
+
+}  // namespace
+
 ScreenPoint projectToScreen(const ScreenView& view, const Eigen::Vector3d& x) {
-  ScreenPoint out;
-  const Eigen::Vector4d eye = view.view * x.homogeneous();
-  const Eigen::Vector4d clip = view.projection * eye;
-  out.depth = -eye.z();
-  if (!(clip.w() > 1e-12)) return out;
-  const Eigen::Vector3d ndc = clip.head<3>() / clip.w();
-  out.inFront = ndc.z() >= -1 && ndc.z() <= 1;
-  out.pixel = {(ndc.x() + 1) * 0.5 * view.width, (1 - ndc.y()) * 0.5 * view.height};
-  return out;
+  return ScreenProjector(view)(x);
 }
 
 Expected<std::vector<std::uint8_t>> selectInPolygon(std::span<const SurfacePoint> points,
@@ -59,22 +82,14 @@ Expected<std::vector<std::uint8_t>> selectInPolygon(std::span<const SurfacePoint
   if (params.depthCell < 1 || !(params.depthTolerance >= 0)) {
     return makeError(ErrorCode::InvalidArgument, "selection: depth cell must be >= 1 px and tolerance >= 0");
   }
-  // One matrix from world to clip (the same projection as projectToScreen), the depth from the view's row.
-  const Eigen::Matrix4d toClip = view.projection * view.view;
-  const Eigen::RowVector4d depthRow = -view.view.row(2);
-  const double halfW = 0.5 * view.width, halfH = 0.5 * view.height;
-  // Pixel and depth of a point in front of the eye and within the depth range; false otherwise.
-  auto project = [&](const Eigen::Vector3f& xf, Eigen::Vector2d& pixel, double& depth) {
-    if (!xf.allFinite()) return false;
-    const Eigen::Vector4d x(xf.x(), xf.y(), xf.z(), 1.0);
-    const Eigen::Vector4d clip = toClip * x;
-    if (!(clip.w() > 1e-12)) return false;
-    const double inv = 1.0 / clip.w();
-    const double z = clip.z() * inv;
-    if (!(z >= -1 && z <= 1)) return false;
-    pixel = {(clip.x() * inv + 1) * halfW, (1 - clip.y() * inv) * halfH};
-    depth = depthRow.dot(x);
-    return true;
+  const ScreenProjector projector(view);
+  // Pixel and depth of a finite point in front of the eye and within the depth range; false otherwise.
+  auto project = [&](const Eigen::Vector3f& x, Eigen::Vector2d& pixel, double& depth) {
+    if (!x.allFinite()) return false;
+    const ScreenPoint s = projector(x.cast<double>());
+    pixel = s.pixel;
+    depth = s.depth;
+    return s.inFront;
   };
   const PolygonBands inside(polygon);
   auto inPolygon = [&](const Eigen::Vector2d& q) {

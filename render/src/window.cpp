@@ -5,7 +5,6 @@
 #include "gl_util.hpp"  // the GL 3.3 core API first: GLFW must not pull in the legacy GL header
 #define GLFW_INCLUDE_NONE
 #include <algorithm>
-#include <cstdlib>
 #include <GLFW/glfw3.h>
 // clang-format on
 #include <backends/imgui_impl_glfw.h>

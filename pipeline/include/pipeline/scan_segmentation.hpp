@@ -3,6 +3,7 @@
 // regions seen in its frontal view (scan.json), and the files that keep it: segments.ply (the cloud with a
 // label per point) and regions.json (points and errors per region; docs/plan_format.md).
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,10 @@ struct SegmentedScan {
   ScanFrontal frontal;
   SegmentationResult segmentation;  ///< a label per point of `cloud`
 };
+
+/// Segments `points` (in B) with the regions the frontal view's landmarks outline.
+Expected<SegmentationResult> segmentWithFrontal(std::span<const SurfacePoint> points, const ScanFrontal& frontal,
+                                                const SegmentationParams& params = {});
 
 /// Reads `dir`/cloud.ply and the frontal view of `dir`/scan.json and segments the cloud. Errors name the
 /// file (missing, corrupt) or say why nothing could be labelled.
