@@ -515,7 +515,8 @@ void Console::drawRegionsPanel() {
     ImGui::TextWrapped("Scan a face first: its seven regions come from the frontal view's landmarks.");
     return;
   }
-  if (ImGui::Checkbox("Colour by region (tap one to select it or not)", &m_colourByRegion)) m_viewDirty = true;
+  // Short enough for the sidebar; the buttons below say what they do ("[x] nose": tap to deselect).
+  if (ImGui::Checkbox("Colour by region", &m_colourByRegion)) m_viewDirty = true;
   const SegmentationResult& seg = *m_scan->regions;
   for (FaceRegion r : kFaceRegions) {
     const auto k = static_cast<std::size_t>(r);
