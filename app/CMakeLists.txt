@@ -31,12 +31,13 @@ add_executable(skinlaser
   cmd_scan.cpp
   cmd_reconstruct.cpp
   cmd_gui.cpp
+  cmd_dry_run.cpp
 )
 target_link_libraries(skinlaser PRIVATE skinlaser_console skinlaser::app skinlaser::pipeline skinlaser::devices skinlaser::render skinlaser::simcell CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(skinlaser PRIVATE
   SKINLASER_VERSION="${PROJECT_VERSION}")
 # CLI11 (2.1, header-only) costs each file that includes it ~20 s of code generation: the subcommands
-# are compiled as two unity files, so it is generated twice instead of ten times.
-set_target_properties(skinlaser PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
+# are compiled as two unity files, so it is generated twice instead of eleven times.
+set_target_properties(skinlaser PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 add_dependencies(skinlaser skinlaser_assets)
 install(TARGETS skinlaser RUNTIME DESTINATION bin)

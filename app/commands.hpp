@@ -13,5 +13,6 @@ void registerPlanCommand(CLI::App& app);
 void registerScanCommand(CLI::App& app);
 void registerReconstructCommand(CLI::App& app);
 void registerGuiCommand(CLI::App& app);
+void registerDryRunCommand(CLI::App& app);
 
 }  // namespace skinlaser::app

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   skinlaser::app::registerScanCommand(app);
   skinlaser::app::registerReconstructCommand(app);
   skinlaser::app::registerGuiCommand(app);
+  skinlaser::app::registerDryRunCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

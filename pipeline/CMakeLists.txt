@@ -9,6 +9,8 @@ add_library(skinlaser_pipeline
   src/transform.cpp
   src/ur_pose.cpp
   src/ur5_kinematics.cpp
+  src/linear_move.cpp
+  src/treatment_motion.cpp
   src/laser_params.cpp
   src/cell_config.cpp
   src/image_io.cpp

@@ -83,6 +83,9 @@ endif()
 laser_add_test(ur5_kinematics_test
   SOURCES unit/ur5_kinematics_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
+laser_add_test(linear_move_test
+  SOURCES unit/linear_move_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(sim_robot_test
   SOURCES unit/sim_robot_test.cpp unit/sim_robot_safety_test.cpp
   LIBS skinlaser::simcell LABELS unit)

@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "devices/ur_robot.hpp"
-#include "pipeline/ur5_kinematics.hpp"
+#include "pipeline/treatment_motion.hpp"
 
 namespace skinlaser::app {
 
@@ -32,21 +32,32 @@ class DryRun {
 
   Expected<DryRunSummary> run(const ShotPlan& plan) {
     const auto start = Clock::now();
-    std::size_t total = 0;
-    for (const RegionPlan& r : plan.regions) {
-      for (const PlannedShot& s : r.shots) (s.joints ? total : m_summary.skippedUnreachable) += 1;
-    }
-    if (total == 0) return makeError(ErrorCode::InvalidArgument, "dry run: the plan has no reachable shot");
+    for (const RegionPlan& r : plan.regions)
+      for (const PlannedShot& s : r.shots)
+        if (!s.joints) ++m_summary.skippedUnreachable;
+    // Every move is planned and checked before the robot moves at all.
+    TreatmentMotionParams mp;
+    mp.approachDistance = m_params.approachDistance;
+    mp.toolSpeed = m_params.toolSpeed;
+    mp.toolAcceleration = m_params.toolAcceleration;
+    mp.jointSpeed = m_params.config.scan.jointSpeed;
+    mp.jointAcceleration = m_params.config.scan.jointAcceleration;
+    auto motion = planTreatmentMotion(plan, m_params.config.scan.startJoints, mp);
+    if (!motion) return makeError(motion.error().code, "dry run: " + motion.error().message);
+    m_summary.hops = motion->hops;
+    m_summary.slowed = motion->slowed;
     m_progress.visited = 0;
-    m_progress.total = total;
+    m_progress.total = motion->shots;
     const auto robotParams = devices::urRobotParams(m_params.config, m_params.config.sim.portOffset);
     auto robot = devices::UrRobot::connect(robotParams);
     if (!robot) return fail("robot", robot.error());
     m_robot = std::move(*robot);
     say(format("connected: robot %s:%d; the laser stays disarmed", robotParams.host.c_str(), robotParams.ports.rtde));
+    say(format("%zu moves checked: %zu shots, %zu slowed for the wrist (slowest %.1f mm/s), %zu hops",
+               motion->steps.size(), motion->shots, motion->slowed, 1e3 * motion->slowestSpeed, motion->hops));
     if (auto r = m_robot->powerOn(); !r) return fail("robot", r.error());
     if (auto r = m_robot->startControl(); !r) return fail("robot", r.error());
-    auto visited = visitAll(plan);
+    auto visited = visitAll(plan, *motion);
     if (!visited) (void)m_robot->stopL();
     // The program ends whatever happened.
     if (auto s = m_robot->stopControl(); !s && visited) return fail("robot", s.error());
@@ -79,53 +90,42 @@ class DryRun {
     }
   }
 
-  Expected<void> jointMove(const Joints& q, const std::string& what) {
+  Expected<void> send(const MotionStep& step) {
     if (m_cancel.load()) return cancelled();
-    if (auto r = m_robot->moveJ(q, m_params.config.scan.jointSpeed, m_params.config.scan.jointAcceleration, true); !r)
-      return fail(what, r.error());
-    return finish(what);
+    auto r = step.kind == MotionStep::Kind::Joint ? m_robot->moveJ(step.q, step.speed, step.acceleration, true)
+                                                  : m_robot->moveL(step.T_B_E, step.speed, step.acceleration, true);
+    if (!r) return fail(step.what, r.error());
+    return finish(step.what);
   }
 
-  Expected<void> linearMove(const Pose& T_B_E, const std::string& what) {
-    if (m_cancel.load()) return cancelled();
-    if (auto r = m_robot->moveL(T_B_E, m_params.toolSpeed, m_params.toolAcceleration, true); !r)
-      return fail(what, r.error());
-    return finish(what);
-  }
-
-  /// The flange pose backed off from the shot along the skin's outward normal.
-  static Pose backedOff(const PlannedShot& shot, double distance) {
-    Pose T = shot.pose.T_B_E;
-    T.translation() += distance * shot.normal;
-    return T;
-  }
-
-  Expected<void> visitAll(const ShotPlan& plan) {
-    for (const RegionPlan& region : plan.regions) {
-      std::vector<const PlannedShot*> shots;
-      for (const PlannedShot& s : region.shots)
-        if (s.joints) shots.push_back(&s);
-      if (shots.empty()) continue;
-      const std::string name = region.name;
-      const Pose approach = backedOff(*shots.front(), m_params.approachDistance);
-      auto q = findReachable(approach, *shots.front()->joints);
-      if (!q) return fail(name + ": approach pose", q.error());
-      say(format("%s: approaching the first of %zu shots", name.c_str(), shots.size()));
-      if (auto r = jointMove(*q, name + ": approach"); !r) return r;
-      for (std::size_t i = 0; i < shots.size(); ++i) {
-        if (auto r = linearMove(shots[i]->pose.T_B_E, format("%s: shot %zu", name.c_str(), i + 1)); !r) return r;
-        const devices::UrRobotState state = m_robot->state();
-        const double error = (state.T_B_E.translation() - shots[i]->pose.T_B_E.translation()).norm();
-        m_summary.maxPositionError = std::max(m_summary.maxPositionError, error);
-        ++m_summary.visited;
-        m_progress.visited = m_summary.visited;
-        if (i + 1 == shots.size() || (i + 1) % 25 == 0)
-          say(format("%s: shot %zu/%zu reached (no pulse)", name.c_str(), i + 1, shots.size()));
+  Expected<void> visitAll(const ShotPlan& plan, const TreatmentMotion& motion) {
+    std::size_t region = plan.regions.size();
+    std::size_t inRegion = 0, regionTotal = 0;
+    for (const MotionStep& step : motion.steps) {
+      if (step.region != region && step.region < plan.regions.size()) {
+        region = step.region;
+        inRegion = 0;
+        regionTotal = 0;
+        for (const PlannedShot& s : plan.regions[region].shots) regionTotal += s.joints ? 1 : 0;
+        say(format("%s: approaching the first of %zu shots", plan.regions[region].name.c_str(), regionTotal));
+      } else if (step.region == plan.regions.size() && region != step.region) {
+        region = step.region;
+        say("back to the start pose");
       }
-      if (auto r = linearMove(backedOff(*shots.back(), m_params.approachDistance), name + ": retract"); !r) return r;
+      if (auto r = send(step); !r) return r;
+      if (!step.shot) continue;
+      const PlannedShot& shot = plan.regions[step.region].shots[*step.shot];
+      const devices::UrRobotState state = m_robot->state();
+      const double error = (state.T_B_E.translation() - shot.pose.T_B_E.translation()).norm();
+      m_summary.maxPositionError = std::max(m_summary.maxPositionError, error);
+      ++m_summary.visited;
+      ++inRegion;
+      m_progress.visited = m_summary.visited;
+      if (inRegion == regionTotal || inRegion % 25 == 0)
+        say(format("%s: shot %zu/%zu reached (no pulse)", plan.regions[step.region].name.c_str(), inRegion,
+                   regionTotal));
     }
-    say("back to the start pose");
-    return jointMove(m_params.config.scan.startJoints, "return to the start pose");
+    return {};
   }
 
   const DryRunParams& m_params;

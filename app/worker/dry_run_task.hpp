@@ -1,12 +1,12 @@
 #pragma once
 // The dry run of a plan on the cell's robot (the treatment executive's motion without the laser): the
 // laser is never armed and no pulse is requested; the tool visits every reachable shot in the plan's order.
-//   1. power on, start the control program;
-//   2. per region: a joint move to the approach pose (the first shot's flange pose backed off along the
-//      skin normal by `approachDistance`), a linear move down to the first shot, then shot to shot in
-//      linear moves at no more than the plan's tool speed bound (spot * repetition rate); after the last
-//      shot, a linear move back out along its normal;
-//   3. a joint move to the scan's start pose, stop the program.
+//   1. every move planned and checked first (pipeline/treatment_motion.hpp: approach, shot to shot at no
+//      more than the plan's tool speed bound and within the joints' speed and acceleration limits, hops
+//      where a straight line cannot be followed, retract, return): a plan that cannot be run safely is
+//      refused before the robot moves;
+//   2. power on, start the control program, send the moves one by one;
+//   3. the last move is back to the scan's start pose; stop the program.
 // Each shot reached is counted (`visited`, read by the UI while it runs) with the flange's measured
 // distance to its planned position. `cancel` stops the robot (stopL) and ends the program; so does any
 // error. The UI never calls this on its own thread.
@@ -33,6 +33,8 @@ struct DryRunProgress {
 
 struct DryRunSummary {
   std::size_t visited = 0, skippedUnreachable = 0;
+  std::size_t hops = 0;         ///< shot-to-shot lines the robot could not follow straight (treatment_motion.hpp)
+  std::size_t slowed = 0;       ///< shot-to-shot moves slowed below the tool speed for the joints' limits
   double maxPositionError = 0;  ///< m, the measured flange vs its planned pose at the shots
   double seconds = 0;
 };

@@ -225,6 +225,22 @@ std::optional<ReceivedMessage> PrimaryClient::waitForMessage(std::chrono::millis
   return m;
 }
 
+std::optional<ReceivedMessage> PrimaryClient::findMessage(const std::function<bool(const ReceivedMessage&)>& match,
+                                                          std::chrono::steady_clock::time_point since,
+                                                          std::chrono::milliseconds timeout) const {
+  auto newest = [&]() -> const ReceivedMessage* {
+    for (auto it = m_messages.rbegin(); it != m_messages.rend(); ++it) {
+      if (it->receivedAt < since) break;
+      if (match(*it)) return &*it;
+    }
+    return nullptr;
+  };
+  std::unique_lock lock(m_mutex);
+  m_changed.wait_for(lock, timeout, [&] { return newest() != nullptr || !m_connected; });
+  if (const ReceivedMessage* m = newest()) return *m;
+  return std::nullopt;
+}
+
 std::uint64_t PrimaryClient::droppedMessages() const {
   std::lock_guard lock(m_mutex);
   return m_dropped;

@@ -53,11 +53,12 @@ Expected<std::unique_ptr<UrRobot>> UrRobot::connect(const UrRobotParams& params)
   }
   ur::PrimaryClientOptions primaryOptions;
   primaryOptions.connectTimeout = params.connectTimeout;
-  auto secondary =
-      ur::PrimaryClient::connect(params.host, static_cast<std::uint16_t>(params.ports.secondary), primaryOptions);
-  if (!secondary) {
-    return makeError(secondary.error().code,
-                     where("secondary interface", params.ports.secondary) + secondary.error().message);
+  // The primary interface, not the secondary: only the primary sends the robot messages (runtime
+  // exceptions, protective-stop reasons); both accept URScript.
+  auto primary =
+      ur::PrimaryClient::connect(params.host, static_cast<std::uint16_t>(params.ports.primary), primaryOptions);
+  if (!primary) {
+    return makeError(primary.error().code, where("primary interface", params.ports.primary) + primary.error().message);
   }
   RtdeClientParams rtdeParams;
   rtdeParams.connectTimeout = params.connectTimeout;
@@ -69,17 +70,17 @@ Expected<std::unique_ptr<UrRobot>> UrRobot::connect(const UrRobotParams& params)
   auto rtde = RtdeClient::connect(params.host, static_cast<std::uint16_t>(params.ports.rtde), rtdeParams);
   if (!rtde) return makeError(rtde.error().code, where("RTDE", params.ports.rtde) + rtde.error().message);
 
-  std::unique_ptr<UrRobot> robot(new UrRobot(params, std::move(*dashboard), std::move(*secondary), std::move(*rtde)));
+  std::unique_ptr<UrRobot> robot(new UrRobot(params, std::move(*dashboard), std::move(*primary), std::move(*rtde)));
   if (auto s = robot->setupRtde(); !s)
     return makeError(s.error().code, where("RTDE", params.ports.rtde) + s.error().message);
   return robot;
 }
 
 UrRobot::UrRobot(UrRobotParams params, std::unique_ptr<ur::DashboardClient> dashboard,
-                 std::unique_ptr<ur::PrimaryClient> secondary, std::unique_ptr<RtdeClient> rtde)
+                 std::unique_ptr<ur::PrimaryClient> primary, std::unique_ptr<RtdeClient> rtde)
     : m_params(std::move(params)),
       m_dashboard(std::move(dashboard)),
-      m_secondary(std::move(secondary)),
+      m_primary(std::move(primary)),
       m_rtde(std::move(rtde)) {}
 
 Expected<void> UrRobot::setupRtde() {
@@ -132,7 +133,7 @@ UrRobot::~UrRobot() {
   }
   stopKeepalive();
   m_rtde.reset();
-  m_secondary.reset();
+  m_primary.reset();
   m_dashboard.reset();
 }
 
@@ -146,7 +147,7 @@ RtdeHealth UrRobot::rtdeHealth() const {
   return m_rtde->health();
 }
 std::vector<ur::ReceivedMessage> UrRobot::takeMessages() {
-  return m_secondary->takeMessages();
+  return m_primary->takeMessages();
 }
 bool UrRobot::controlRunning() const {
   return m_controlStarted && state().controlProgramRunning();
@@ -263,8 +264,8 @@ Expected<void> UrRobot::startControl() {
   startKeepalive();
   auto program = ur::controlScript(m_params.script);
   if (!program) return tl::unexpected(program.error());
-  (void)m_secondary->takeMessages();
-  if (auto s = m_secondary->sendScript(*program); !s) {
+  (void)m_primary->takeMessages();
+  if (auto s = m_primary->sendScript(*program); !s) {
     stopKeepalive();
     return s;
   }
@@ -272,7 +273,7 @@ Expected<void> UrRobot::startControl() {
   std::optional<std::int32_t> firstBeat;
   std::uint64_t seq = now.seq;
   while (std::chrono::steady_clock::now() < deadline) {
-    for (const ur::ReceivedMessage& m : m_secondary->takeMessages()) {
+    for (const ur::ReceivedMessage& m : m_primary->takeMessages()) {
       if (const auto* e = std::get_if<ur::RuntimeExceptionMessage>(&m.message.body)) {
         stopKeepalive();
         return makeError(ErrorCode::DeviceFault, "the controller rejected the control program: line " +

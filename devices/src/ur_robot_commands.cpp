@@ -51,6 +51,7 @@ Expected<std::int32_t> UrRobot::issue(const Command& command) {
   std::lock_guard write(m_writeMutex);
   m_current = command;
   m_sequence = m_sequence >= std::numeric_limits<std::int32_t>::max() ? 1 : m_sequence + 1;
+  m_issuedAt = std::chrono::steady_clock::now();
   if (auto s = sendLocked(); !s) return tl::unexpected(s.error());
   return m_sequence;
 }
@@ -72,6 +73,21 @@ Expected<void> UrRobot::requireReady(const char* what) const {
         std::string(what) + ": the control program is not running (runtime state " + toString(s.runtimeState) + ")");
   }
   return {};
+}
+
+std::string UrRobot::protectiveStopReason() {
+  std::chrono::steady_clock::time_point since;
+  {
+    std::lock_guard write(m_writeMutex);
+    since = m_issuedAt;
+  }
+  const auto isViolation = [](const ur::ReceivedMessage& m) {
+    const auto* e = std::get_if<ur::ErrorCodeMessage>(&m.message.body);
+    return e && e->reportLevel >= 3 && !e->text.empty();
+  };
+  // The error-code message follows the safety-mode change within a controller cycle or two.
+  const auto m = m_primary->findMessage(isViolation, since, 300ms);
+  return m ? std::get<ur::ErrorCodeMessage>(m->message.body).text : std::string();
 }
 
 Expected<void> UrRobot::waitFor(std::int32_t seq, Wait wait, std::chrono::milliseconds timeout, const char* what) {
@@ -97,7 +113,11 @@ Expected<void> UrRobot::waitFor(std::int32_t seq, Wait wait, std::chrono::millis
     }
     if (wait == Wait::Ack && taken) return {};
     if (wait == Wait::Done && reached(s->doneSequence, seq)) return {};
-    if (s->protectiveStop()) return makeError(ErrorCode::DeviceFault, std::string(what) + ": protective stop");
+    if (s->protectiveStop()) {
+      const std::string reason = protectiveStopReason();
+      return makeError(ErrorCode::DeviceFault,
+                       std::string(what) + ": protective stop" + (reason.empty() ? "" : " (" + reason + ")"));
+    }
     if (s->safetyMode != ur::SafetyMode::Normal && s->safetyMode != ur::SafetyMode::Reduced) {
       return makeError(ErrorCode::DeviceFault, std::string(what) + ": safety mode " + ur::toString(s->safetyMode));
     }

@@ -3,6 +3,7 @@
 // shot with the laser never armed; STOP part-way leaves the robot at rest; bad input fails before moving.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <atomic>
 #include <chrono>
 #include <thread>
@@ -10,6 +11,7 @@
 #include "devices/ur_robot.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/shot_plan.hpp"
+#include "pipeline/ur5_kinematics.hpp"
 #include "sim_process.hpp"
 #include "worker/dry_run_task.hpp"
 
@@ -123,6 +125,43 @@ TEST(DryRun, StopPartWayEndsItCancelledWithTheRobotAtRest) {
   EXPECT_LT(Eigen::Map<const Eigen::Vector3d>(state->tcpSpeed.data()).norm(), 1e-3);
 }
 
+TEST(DryRun, NearTheWristSingularityItSlowsDownInsteadOfTrippingTheController) {
+  // Shots 3 mm apart, each tilted 4 degrees further, with |sin q5| about 0.12: at the laser's pace the
+  // wrist would exceed its acceleration limit (the controller's protective stop, see UrRobotSim).
+  test::SimProcess sim;
+  ASSERT_TRUE(sim.ready()) << sim.output();
+  CellConfig config = defaultCellConfig();
+  config.sim.portOffset = sim.portOffset();
+  Joints q = config.scan.startJoints;
+  q[4] = 0.12;
+  ShotPlan plan;
+  plan.regions.push_back(RegionPlan{});
+  plan.regions[0].name = "custom";
+  Pose T = forwardKinematics(q);
+  for (int i = 0; i < 6; ++i) {
+    PlannedShot shot;
+    shot.pose.T_B_E = T;
+    shot.joints = checkReachable(T, q, {}, SingularityMargins{0.05, 0.05, 0.01}).value_or(Joints{});
+    ASSERT_TRUE(checkReachable(T, q, {}, SingularityMargins{0.05, 0.05, 0.01})) << "shot " << i;
+    q = *shot.joints;
+    shot.normal = -T.linear().col(2);
+    shot.position = T.translation();
+    plan.regions[0].shots.push_back(shot);
+    T.linear() = T.linear() * Eigen::AngleAxisd(4.0 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    T.translation() += T.linear() * Eigen::Vector3d(0.003, 0, 0);
+  }
+  app::DryRunParams params;
+  params.config = config;
+  params.approachDistance = 0.01;
+  app::DryRunProgress progress;
+  std::atomic<bool> cancel{false};
+  auto summary = app::runDryRun(plan, params, nullptr, progress, cancel);
+  ASSERT_TRUE(summary) << summary.error().message;
+  EXPECT_EQ(summary->visited, 6u);
+  EXPECT_GE(summary->slowed, 1u);
+  EXPECT_LT(summary->maxPositionError, 1e-3);
+}
+
 TEST(DryRun, BadInputFailsBeforeTheRobotMoves) {
   CellConfig config = defaultCellConfig();
   config.sim.portOffset = 29500;  // nothing listens there
@@ -149,8 +188,11 @@ TEST(DryRun, BadInputFailsBeforeTheRobotMoves) {
   ASSERT_FALSE(speed);
   EXPECT_EQ(speed.error().code, ErrorCode::InvalidArgument);
 
-  // No cell: the robot's error, named.
+  // No cell: the robot's error, named (the shot itself is a usable pose).
   params.toolSpeed = 0.04;
+  one.regions[0].shots[0].joints = config.scan.startJoints;
+  one.regions[0].shots[0].pose.T_B_E = forwardKinematics(config.scan.startJoints);
+  one.regions[0].shots[0].normal = -one.regions[0].shots[0].pose.T_B_E.linear().col(2);
   auto unreachableCell = app::runDryRun(one, params, nullptr, progress, cancel);
   ASSERT_FALSE(unreachableCell);
   EXPECT_NE(unreachableCell.error().message.find("dry run: robot"), std::string::npos)

@@ -3,6 +3,7 @@
 // guards; the assertions are on positions, speeds and states, never on wall-clock time.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include "devices/ur_robot.hpp"
 #include "eventually.hpp"
 #include "line_path.hpp"
+#include "pipeline/cell_config.hpp"
 #include "pipeline/ur5_kinematics.hpp"
 #include "pipeline/ur_pose.hpp"
 #include "sim_process.hpp"
@@ -100,6 +102,34 @@ TEST(UrRobotSim, StreamsAStraightLineWithTheToolAlongTheNormal) {
   auto refused = robot->moveL(target, 0.1, 0.5);
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error().message.find("not started"), std::string::npos) << refused.error().message;
+}
+
+TEST(UrRobotSim, AProtectiveStopIsReportedInTheControllersOwnWords) {
+  test::SimProcess sim;
+  ASSERT_TRUE(sim.ready()) << sim.output();
+  auto robot = connectRobot(paramsFor(sim));
+  ASSERT_TRUE(robot);
+  ASSERT_TRUE(robot->powerOn());
+  ASSERT_TRUE(robot->startControl());
+  // Near the wrist singularity (|sin q5| = 0.12) a 3 mm move that tilts the tool by 4 degrees needs the
+  // wrist joints to accelerate beyond 15 rad/s^2 at 0.04 m/s and 0.5 m/s^2: the controller stops the robot.
+  Joints q = defaultCellConfig().scan.startJoints;
+  q[4] = 0.12;
+  ASSERT_TRUE(robot->moveJ(q, 1.0, 1.5));
+  const Pose from = forwardKinematics(q);
+  Pose to = from;
+  to.linear() = from.linear() * Eigen::AngleAxisd(4.0 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  to.translation() += from.linear() * Eigen::Vector3d(0.003, 0, 0);
+  auto moved = robot->moveL(to, 0.04, 0.5);
+  ASSERT_FALSE(moved);
+  EXPECT_NE(moved.error().message.find("protective stop"), std::string::npos) << moved.error().message;
+  EXPECT_NE(moved.error().message.find("acceleration"), std::string::npos)
+      << "the reason the controller gave on the primary interface: " << moved.error().message;
+  // The message is still there for whoever reads the controller's messages.
+  bool seen = false;
+  for (const auto& m : robot->takeMessages())
+    if (auto* e = std::get_if<devices::ur::ErrorCodeMessage>(&m.message.body)) seen |= e->reportLevel == 3;
+  EXPECT_TRUE(seen);
 }
 
 /// The robot's RTDE link runs through a relay the test can silence or cut; the other links are direct.

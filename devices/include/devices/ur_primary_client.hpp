@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -60,6 +61,11 @@ class PrimaryClient {
   std::vector<ReceivedMessage> takeMessages();
   /// Removes and returns the oldest queued message, waiting up to `timeout` for one.
   std::optional<ReceivedMessage> waitForMessage(std::chrono::milliseconds timeout);
+  /// The newest queued message that `match` accepts, received at or after `since`, waiting up to `timeout`
+  /// for one; the queue is left as it was (a later takeMessages still returns it).
+  std::optional<ReceivedMessage> findMessage(const std::function<bool(const ReceivedMessage&)>& match,
+                                             std::chrono::steady_clock::time_point since,
+                                             std::chrono::milliseconds timeout) const;
   std::uint64_t droppedMessages() const;
 
   /// Uploads a complete program. The text must start with `def <name>():` or `sec <name>():` in column 0,

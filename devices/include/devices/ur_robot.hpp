@@ -1,8 +1,9 @@
 #pragma once
 // The UR5 driver the worker layer uses: one object per controller. It combines
 //  - the dashboard server (29999): power on, brake release, protective-stop unlock, program state;
-//  - the secondary interface (30002): upload of the project's control program (ur_control_script.hpp)
-//    and the robot messages that come back (runtime exceptions name the failing line);
+//  - the primary interface (30001): upload of the project's control program (ur_control_script.hpp)
+//    and the robot messages that come back (runtime exceptions name the failing line, protective stops
+//    their cause); the secondary interface (30002) takes scripts too but sends no robot messages;
 //  - RTDE (30004): the robot state at the controller's rate, and every command through the control
 //    program's registers (docs/ur_control_protocol.md).
 // Shaped after ur_rtde's control and receive interfaces: blocking or asynchronous moveJ/moveL, servoL and
@@ -90,7 +91,7 @@ struct UrRobotState {
 
 class UrRobot : public RobotIo {
  public:
-  /// Connects to the dashboard, the secondary interface and RTDE, sets up the recipes and starts the
+  /// Connects to the dashboard, the primary interface and RTDE, sets up the recipes and starts the
   /// state stream. It moves nothing and uploads nothing.
   static Expected<std::unique_ptr<UrRobot>> connect(const UrRobotParams& params);
   /// Ends the control program if this object started it (STOP_PROGRAM, then dashboard stop), then
@@ -110,7 +111,7 @@ class UrRobot : public RobotIo {
   /// Every state since the last call, oldest first (bounded; for logging and path-error scoring).
   std::vector<UrRobotState> takeHistory();
   RtdeHealth rtdeHealth() const;
-  /// Runtime exceptions and other robot messages from the secondary interface since the last call.
+  /// Runtime exceptions and other robot messages from the primary interface since the last call.
   std::vector<ur::ReceivedMessage> takeMessages();
 
   // --- power and program (blocking) ---
@@ -158,13 +159,16 @@ class UrRobot : public RobotIo {
   enum class Wait { Ack, Done };
 
   UrRobot(UrRobotParams params, std::unique_ptr<ur::DashboardClient> dashboard,
-          std::unique_ptr<ur::PrimaryClient> secondary, std::unique_ptr<RtdeClient> rtde);
+          std::unique_ptr<ur::PrimaryClient> primary, std::unique_ptr<RtdeClient> rtde);
   Expected<void> setupRtde();
   UrRobotState toState(const RtdeState& s, const RtdeReading* reading) const;
   /// Writes the command with a new sequence number; returns that number.
   Expected<std::int32_t> issue(const Command& command);
   Expected<void> waitFor(std::int32_t seq, Wait wait, std::chrono::milliseconds timeout, const char* what);
   Expected<void> sendLocked();
+  /// The controller's own words for a protective stop since the latest command (its error-code message on
+  /// the primary interface), e.g. "movel: joint 4 speed ... above the limit"; empty if none came.
+  std::string protectiveStopReason();
   Expected<void> requireReady(const char* what) const;
   Expected<void> setDigitalOut(ur::ControlCommand id, int n, bool value, const char* what);
   void keepaliveLoop();
@@ -173,7 +177,7 @@ class UrRobot : public RobotIo {
 
   UrRobotParams m_params;
   std::unique_ptr<ur::DashboardClient> m_dashboard;
-  std::unique_ptr<ur::PrimaryClient> m_secondary;
+  std::unique_ptr<ur::PrimaryClient> m_primary;
   std::unique_ptr<RtdeClient> m_rtde;
   std::shared_ptr<const RtdeOutputRecipe> m_outputs;
   std::uint8_t m_inputRecipe = 0;
@@ -181,8 +185,9 @@ class UrRobot : public RobotIo {
   std::mutex m_commandMutex;  ///< serialises commands (held while a discrete command waits for its ack)
   std::mutex m_writeMutex;    ///< guards m_current and the RTDE send of the input package
   Command m_current;
-  std::int32_t m_sequence = 0;   ///< sequence number in the registers now
-  std::int32_t m_lastAsync = 0;  ///< the last asynchronous move's sequence number
+  std::int32_t m_sequence = 0;                       ///< sequence number in the registers now
+  std::int32_t m_lastAsync = 0;                      ///< the last asynchronous move's sequence number
+  std::chrono::steady_clock::time_point m_issuedAt;  ///< when the latest command was written (m_writeMutex)
   std::atomic<bool> m_controlStarted{false};
 
   std::mutex m_keepaliveMutex;

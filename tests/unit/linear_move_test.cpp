@@ -1,0 +1,196 @@
+// Straight tool moves checked in joint space (linear_move.hpp) and the treatment's motion through a plan
+// (treatment_motion.hpp). The controller's movel is re-created here independently: a trapezoid along
+// max(|dp|, r * angle), position lerp and orientation slerp, inverse kinematics followed from the start,
+// joint speed and acceleration taken by finite differences at the controller's 2 ms cycle.
+#include "pipeline/linear_move.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "pipeline/treatment_motion.hpp"
+
+namespace skinlaser {
+namespace {
+
+constexpr double kDt = 0.002;
+
+struct Peaks {
+  double speed = 0, acceleration = 0;
+};
+
+/// The joints' peak speed and acceleration of the controller running this move.
+Peaks simulateMoveL(const Pose& from, const Pose& to, const Joints& start, double v, double a) {
+  const Eigen::Quaterniond r0(from.linear());
+  Eigen::Quaterniond r1(to.linear());
+  if (r0.dot(r1) < 0) r1.coeffs() = -r1.coeffs();
+  const double length = std::max((to.translation() - from.translation()).norm(), 0.1 * r0.angularDistance(r1));
+  // Trapezoid (or triangle) of distance `length`.
+  const double vPeak = length >= v * v / a ? v : std::sqrt(length * a);
+  const double tAccel = vPeak / a;
+  const double duration = 2 * tAccel + (length - vPeak * vPeak / a) / vPeak;
+  auto position = [&](double t) {
+    if (t >= duration) return length;
+    if (t < tAccel) return 0.5 * a * t * t;
+    if (t <= duration - tAccel) return 0.5 * a * tAccel * tAccel + vPeak * (t - tAccel);
+    const double r = duration - t;
+    return length - 0.5 * a * r * r;
+  };
+  Joints q = start, qd{};
+  Peaks peaks;
+  for (double t = kDt; t < duration + kDt; t += kDt) {
+    const double s = position(t) / length;
+    const Pose pose =
+        makePose(r0.slerp(s, r1).toRotationMatrix(), from.translation() + s * (to.translation() - from.translation()));
+    const auto next = closestIkSolution(pose, q);
+    EXPECT_TRUE(next.has_value());
+    if (!next) return peaks;
+    for (int i = 0; i < 6; ++i) {
+      const double v1 = ((*next)[i] - q[i]) / kDt;
+      peaks.speed = std::max(peaks.speed, std::abs(v1));
+      peaks.acceleration = std::max(peaks.acceleration, std::abs(v1 - qd[i]) / kDt);
+      qd[i] = v1;
+    }
+    q = *next;
+  }
+  return peaks;
+}
+
+const Joints kStart = {0.27746, -0.90184, 3.97222, -3.07038, -1.29333, 1.57080};
+
+Pose rotatedAboutTool(const Pose& T, const Eigen::Vector3d& axis, double angle) {
+  Pose out = T;
+  out.linear() = T.linear() * Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  return out;
+}
+
+TEST(LinearMove, ClearOfSingularitiesTheRequestedSpeedStands) {
+  const Pose from = forwardKinematics(kStart);
+  Pose to = from;
+  to.translation() += Eigen::Vector3d(0.004, 0.001, -0.002);
+  auto move = planLinearMove(from, to, kStart);
+  ASSERT_TRUE(move) << move.error().message;
+  EXPECT_DOUBLE_EQ(move->speed, 0.04);
+  EXPECT_DOUBLE_EQ(move->acceleration, 0.5);
+  EXPECT_NEAR(move->pathLength, std::sqrt(16e-6 + 1e-6 + 4e-6), 1e-12);
+  const Pose end = forwardKinematics(move->end);
+  EXPECT_LT((end.translation() - to.translation()).norm(), 1e-9);
+  const Peaks peaks = simulateMoveL(from, to, kStart, move->speed, move->acceleration);
+  EXPECT_LE(peaks.speed, move->peakJointSpeed * 1.05 + 1e-6);
+  EXPECT_LT(peaks.acceleration, 15.0);
+}
+
+TEST(LinearMove, NearTheWristSingularityItSlowsDownUntilTheJointsKeepTheirLimits) {
+  Joints q = kStart;
+  q[4] = 0.12;  // |sin q5| = 0.12: close to the wrist singularity, still a usable pose
+  const Pose from = forwardKinematics(q);
+  // Tilt the tool by 4 degrees about its y axis while moving 3 mm: the wrist joints swing fast.
+  Pose to = rotatedAboutTool(from, Eigen::Vector3d::UnitY(), 4.0 * M_PI / 180);
+  to.translation() += from.linear() * Eigen::Vector3d(0.003, 0, 0);
+  const Peaks asked = simulateMoveL(from, to, q, 0.04, 0.5);
+  ASSERT_GT(asked.acceleration, 15.0) << "the requested move itself must overrun a joint for this test to mean much";
+  auto move = planLinearMove(from, to, q);
+  ASSERT_TRUE(move) << move.error().message;
+  EXPECT_LT(move->speed * move->acceleration, 0.04 * 0.5);
+  const Peaks safe = simulateMoveL(from, to, q, move->speed, move->acceleration);
+  EXPECT_LE(safe.speed, 0.8 * M_PI * 1.05);
+  EXPECT_LE(safe.acceleration, 0.8 * 15.0 * 1.1) << "speed " << move->speed << " accel " << move->acceleration;
+}
+
+TEST(LinearMove, ALineThroughTheWristSingularityIsRefusedSayingWhere) {
+  Joints a = kStart, b = kStart;
+  a[4] = 0.08;
+  b[4] = -0.08;
+  auto move = planLinearMove(forwardKinematics(a), forwardKinematics(b), a);
+  ASSERT_FALSE(move);
+  EXPECT_EQ(move.error().code, ErrorCode::Unreachable);
+  EXPECT_NE(move.error().message.find("of the line"), std::string::npos) << move.error().message;
+}
+
+TEST(LinearMove, NonFiniteInputIsRefused) {
+  const Pose from = forwardKinematics(kStart);
+  Pose to = from;
+  to.translation().x() = NAN;
+  auto move = planLinearMove(from, to, kStart);
+  ASSERT_FALSE(move);
+  EXPECT_EQ(move.error().code, ErrorCode::InvalidArgument);
+  LinearMoveParams p;
+  p.speed = -1;
+  EXPECT_FALSE(planLinearMove(from, from, kStart, p));
+}
+
+PlannedShot shotAt(const Joints& q) {
+  PlannedShot s;
+  s.pose.T_B_E = forwardKinematics(q);
+  s.joints = q;
+  s.position = s.pose.T_B_E.translation();
+  s.normal = -s.pose.T_B_E.linear().col(2);  // the tool looks down its z axis onto the skin
+  return s;
+}
+
+TEST(TreatmentMotion, ApproachShotsRetractAndReturnInOrder) {
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "nose";
+  Joints q = kStart;
+  for (int i = 0; i < 4; ++i) {
+    r.shots.push_back(shotAt(q));
+    q[0] += 0.01;
+  }
+  r.shots[2].joints.reset();  // unreachable: left out
+  plan.regions.push_back(r);
+  auto motion = planTreatmentMotion(plan, kStart);
+  ASSERT_TRUE(motion) << motion.error().message;
+  EXPECT_EQ(motion->shots, 3u);
+  EXPECT_EQ(motion->hops, 0u);
+  ASSERT_EQ(motion->steps.size(), 6u);  // approach, 3 shots, retract, return
+  EXPECT_EQ(motion->steps[0].kind, MotionStep::Kind::Joint);
+  EXPECT_EQ(motion->steps[1].shot, std::optional<std::size_t>(0));
+  EXPECT_EQ(motion->steps[2].shot, std::optional<std::size_t>(1));
+  EXPECT_EQ(motion->steps[3].shot, std::optional<std::size_t>(3));
+  EXPECT_EQ(motion->steps[4].what, "nose: retract");
+  EXPECT_EQ(motion->steps[5].what, "return to the start pose");
+  // The approach sits 50 mm out along the first shot's normal.
+  const Pose above = forwardKinematics(motion->steps[0].q);
+  EXPECT_NEAR((above.translation() - r.shots[0].position).dot(r.shots[0].normal), 0.05, 1e-6);
+  for (const MotionStep& s : motion->steps) {
+    if (s.kind != MotionStep::Kind::Linear) continue;
+    EXPECT_LE(s.speed, 0.04);
+    EXPECT_GT(s.speed, 0.0);
+  }
+}
+
+TEST(TreatmentMotion, AHopReplacesALineThroughASingularity) {
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "forehead";
+  Joints a = kStart, b = kStart;
+  a[4] = 0.5;
+  b[4] = -0.5;
+  r.shots = {shotAt(a), shotAt(b)};
+  plan.regions.push_back(r);
+  auto motion = planTreatmentMotion(plan, kStart);
+  ASSERT_TRUE(motion) << motion.error().message;
+  EXPECT_EQ(motion->hops, 1u);
+  EXPECT_EQ(motion->shots, 2u);
+  // approach, shot 1, back out, joint move to shot 2's approach, shot 2, retract, return
+  ASSERT_EQ(motion->steps.size(), 7u);
+  EXPECT_EQ(motion->steps[3].kind, MotionStep::Kind::Joint);
+  EXPECT_EQ(motion->steps[4].shot, std::optional<std::size_t>(1));
+}
+
+TEST(TreatmentMotion, APlanWithoutReachableShotsIsRefused) {
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "nose";
+  r.shots = {shotAt(kStart)};
+  r.shots[0].joints.reset();
+  plan.regions.push_back(r);
+  auto motion = planTreatmentMotion(plan, kStart);
+  ASSERT_FALSE(motion);
+  EXPECT_NE(motion.error().message.find("no reachable shot"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace skinlaser
