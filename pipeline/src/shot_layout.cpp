@@ -139,14 +139,21 @@ bool diskOnRegion(const RegionFrame& frame, const RegionRaster& raster, const Ei
 }
 
 /// The unit normal of the skin a disk at x covers: the mean of the normals of the region points within
-/// `radius` (the averaging kernel k_avg as wide as the spot). None when fewer than six points lie there (no
-/// sampled skin under the site: the raster bridged a gap), when their normals disagree so much that their
-/// mean is shorter than half a unit (a crease or flipped normals), or when it faces away from the region's
-/// side (the surface folds under itself there).
+/// `radius` (the averaging kernel k_avg as wide as the spot), widened to the six nearest points where the
+/// sampling is too sparse to put six under the spot (a 2 mm scan voxel leaves about three under a 4 mm
+/// spot). None when even the sixth nearest lies farther than `reach` (no sampled skin under the site: the
+/// raster bridged a gap), when their normals disagree so much that their mean is shorter than half a unit
+/// (a crease or flipped normals), or when it faces away from the region's side (the surface folds under
+/// itself there).
 std::optional<Eigen::Vector3d> shotNormal(const PointIndex& index, const std::vector<Eigen::Vector3d>& nrm,
-                                          const Eigen::Vector3d& x, double radius, const Eigen::Vector3d& side) {
-  const auto near = index.withinRadius(x, radius);
-  if (near.size() < 6) return std::nullopt;
+                                          const Eigen::Vector3d& x, double radius, double reach,
+                                          const Eigen::Vector3d& side) {
+  constexpr std::size_t kMinPoints = 6;
+  auto near = index.withinRadius(x, radius);
+  if (near.size() < kMinPoints) {
+    near = index.nearest(x, kMinPoints);
+    if (near.size() < kMinPoints || near.back().distance2 > reach * reach) return std::nullopt;
+  }
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const Neighbor& nb : near) mean += nrm[nb.index];
   mean /= static_cast<double>(near.size());
@@ -601,8 +608,9 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   for (const std::vector<LatticeSite>& row : best->lattice.rows) {
     std::vector<LayoutShot> shots;
     for (const LatticeSite& site : row) {
+      const double kernel = params.normalRadius > 0 ? params.normalRadius : 0.5 * spot;
       const auto normal =
-          shotNormal(regionIndex, nrm, site.x, params.normalRadius > 0 ? params.normalRadius : 0.5 * spot, frame.n);
+          shotNormal(regionIndex, nrm, site.x, kernel, std::max(kernel, 3.0 * out.pointSpacing), frame.n);
       if (!normal) {
         ++out.rejectedOffSkin;
         continue;

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include "pipeline/coverage.hpp"
@@ -193,4 +195,30 @@ TEST(ShotLayout, RandomlySampledCapsHexBeatsSPathWithoutOverlap) {
       EXPECT_LE(rho, 0.028 + 3e-4) << s.position.transpose();
     }
   }
+}
+
+TEST(ShotLayout, AScanVoxelSparserThanTheSpotStillGivesTheWholeLattice) {
+  // A 2 mm voxel (the scan's) leaves about three samples under a 4 mm spot: the normal's kernel widens to
+  // the six nearest samples instead of giving the site up.
+  std::vector<SurfacePoint> sparse;
+  std::uint64_t state = 12345;
+  auto jitter = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return (static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5) * 0.0012;  // +-0.6 mm
+  };
+  for (double x = 0; x <= 0.047 + 1e-9; x += 0.002) {
+    for (double y = 0; y <= 0.047 + 1e-9; y += 0.002) {
+      const Eigen::Vector3d p(std::clamp(x + jitter(), 0.0, 0.047), std::clamp(y + jitter(), 0.0, 0.047), 0.0);
+      sparse.push_back(point(p, Eigen::Vector3d::UnitZ()));
+    }
+  }
+  auto layout = layoutShots(sparse, {}, {});
+  ASSERT_TRUE(layout) << layout.error().message;
+  EXPECT_GE(layout->shots.size(), 138u);
+  EXPECT_EQ(layout->rejectedOffSkin, 0u);
+  const Patch fine = flatPatch(0.047, 0.0001);
+  auto c = evaluateCoverage(fine.points, disks(*layout), {0.004}, fine.areas);
+  ASSERT_TRUE(c);
+  EXPECT_GE(c->coveredFraction, 0.77);
+  EXPECT_LT(c->overlapFraction, 1e-4);
 }

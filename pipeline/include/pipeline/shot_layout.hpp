@@ -13,7 +13,8 @@
 // visited. With disksInside (the default) a shot is kept only if its whole disk lies on the region: rim
 // and inner points of the disk, on the tangent plane, must fall on region cells (region points nearer
 // than any point of another region; this follows concave outlines and holes). Each shot's normal is the
-// normalised mean normal of the region points within the averaging kernel (the paper's k_avg); its
+// normalised mean normal of the region points within the averaging kernel (the paper's k_avg, widened
+// to the six nearest points on a sampling too sparse to put six under it); its
 // position is on the surface fitted to them. No two shots of the layout are closer than one spot along
 // the surface (a final check drops any that are).
 #include <Eigen/Core>
