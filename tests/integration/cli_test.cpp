@@ -11,8 +11,11 @@
 #include <fstream>
 #include <string>
 
+#include "pipeline/cell_config.hpp"
 #include "pipeline/image.hpp"
 #include "pipeline/plan_json.hpp"
+#include "pipeline/treatment_motion.hpp"
+#include "pipeline/ur_pose.hpp"
 #include "run_cli.hpp"
 
 using namespace skinlaser;
@@ -124,6 +127,39 @@ TEST(Cli, DemoScansSegmentsAndPlansHeadless) {
     EXPECT_GT(region.coverage.coveredFraction, 0.3) << region.name;
   }
   EXPECT_EQ(shotCount(plan->plan, true), shotCount(plan->plan, false));  // the seated head is reachable everywhere
+  // The robot can run it: every move checked in joint space; few lines replaced by hops.
+  auto motion = planTreatmentMotion(plan->plan, defaultCellConfig().scan.startJoints);
+  ASSERT_TRUE(motion) << motion.error().message;
+  EXPECT_EQ(motion->shots, shotCount(plan->plan, true));
+  EXPECT_LE(motion->hops, motion->shots / 50) << motion->hops << " hops";
+}
+
+TEST(Cli, DryRunRefusesABadPlanAndAMissingCell) {
+  std::filesystem::create_directories(kOut);
+  const RunResult missing = run("dry-run --plan " + kOut + "/missing_plan.json");
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.output.find("missing_plan.json"), std::string::npos) << missing.output;
+  const std::string corrupt = kOut + "/corrupt_plan.json";
+  std::ofstream(corrupt) << "{\"format\": \"skinlaser-plan\", \"regions\": [";
+  const RunResult bad = run("dry-run --plan " + corrupt);
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("corrupt_plan.json"), std::string::npos) << bad.output;
+  // A good plan (one reachable shot) with no cell listening: the robot's error, after no motion at all.
+  ShotPlan plan;
+  plan.regions.push_back(RegionPlan{});
+  plan.regions[0].name = "custom";
+  PlannedShot shot;
+  shot.joints = defaultCellConfig().scan.startJoints;
+  shot.pose.T_B_E = forwardKinematics(*shot.joints);
+  shot.pose.ur = toUrPose(shot.pose.T_B_E);
+  shot.normal = -shot.pose.T_B_E.linear().col(2);
+  shot.position = shot.pose.T_B_E.translation();
+  plan.regions[0].shots.push_back(shot);
+  const std::string good = kOut + "/one_shot_plan.json";
+  ASSERT_TRUE(writePlanJson(good, plan, PlanJsonInfo{}));
+  const RunResult noCell = run("dry-run --plan " + good + " --port-offset 29400");
+  EXPECT_NE(noCell.status, 0);
+  EXPECT_NE(noCell.output.find("dry run: robot"), std::string::npos) << noCell.output;
 }
 
 TEST(Cli, DemoRefusesACellItCannotStart) {
