@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cell_config_option.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "pipeline/cell_config.hpp"
@@ -26,13 +27,7 @@ void runDryRunCommand(const DryRunOptions& o) {
   auto file = readPlanJson(o.planPath);
   if (!file) throw std::runtime_error("dry-run: " + file.error().message);
   DryRunParams params;
-  params.config = defaultCellConfig();
-  if (!o.configPath.empty()) {
-    auto loaded = loadCellConfig(o.configPath);
-    if (!loaded) throw std::runtime_error(loaded.error().message);
-    params.config = *loaded;
-  }
-  if (o.portOffset >= 0) params.config.sim.portOffset = o.portOffset;
+  params.config = cellConfigOption(o.configPath, o.portOffset);
   // Between shots the tool moves no faster than the laser's own pace (one spot per pulse).
   params.toolSpeed = o.speedFactor * file->info.spotDiameter * file->info.repetitionRate;
   std::printf("dry run of %s: tool speed %.1f mm/s, the laser stays disarmed\n", o.planPath.c_str(),

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "cell_config_option.hpp"
 #include "commands.hpp"
 #include "gui/console.hpp"
 #include "gui_command.hpp"
@@ -40,13 +41,7 @@ void writeState(const std::string& path, const std::string& text) {
 
 std::optional<std::string> runGui(const GuiOptions& o) {
   ConsoleParams params;
-  params.config = defaultCellConfig();
-  if (!o.configPath.empty()) {
-    auto loaded = loadCellConfig(o.configPath);
-    if (!loaded) throw std::runtime_error(loaded.error().message);
-    params.config = *loaded;
-  }
-  if (o.portOffset >= 0) params.config.sim.portOffset = o.portOffset;
+  params.config = cellConfigOption(o.configPath, o.portOffset);
   if (auto ok = validate(params.config); !ok) throw std::runtime_error("gui: " + ok.error().message);
   params.workDir = o.workDir;
   params.landmarkModel = o.modelPath;

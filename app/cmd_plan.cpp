@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cell_config_option.hpp"
 #include "commands.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/cloud_io.hpp"
@@ -53,12 +54,7 @@ void runPlan(const PlanOptions& options) {
     throw std::runtime_error("plan: give exactly one of --scan DIR and --cloud FILE");
   }
   PlanTaskParams params;
-  params.config = defaultCellConfig();
-  if (!options.configPath.empty()) {
-    auto loaded = loadCellConfig(options.configPath);
-    if (!loaded) throw std::runtime_error(loaded.error().message);
-    params.config = *loaded;
-  }
+  params.config = cellConfigOption(options.configPath);
   params.laser = params.config.laser.defaults;
   params.laser.spotDiameter = options.spotMm * 1e-3;
   params.laser.repetitionRate = options.rateHz;

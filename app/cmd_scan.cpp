@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cell_config_option.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "pipeline/cell_config.hpp"
@@ -28,15 +29,9 @@ struct ScanOptions {
 
 void runScanCommand(const ScanOptions& o) {
   ScanTaskParams params;
-  params.config = defaultCellConfig();
-  if (!o.configPath.empty()) {
-    auto loaded = loadCellConfig(o.configPath);
-    if (!loaded) throw std::runtime_error(loaded.error().message);
-    params.config = *loaded;
-  }
+  params.config = cellConfigOption(o.configPath, o.portOffset);
   if (o.viewpoints != 0) params.config.scan.viewpoints = o.viewpoints;
   if (o.phiDeg != 0) params.config.scan.angle = o.phiDeg * std::numbers::pi / 180.0;
-  if (o.portOffset >= 0) params.config.sim.portOffset = o.portOffset;
   if (auto ok = validate(params.config); !ok) throw std::runtime_error("scan: " + ok.error().message);
   params.outDir = o.outDir;
   params.landmarker.modelPath = o.modelPath;
