@@ -42,6 +42,7 @@ class DryRun {
     mp.toolAcceleration = m_params.toolAcceleration;
     mp.jointSpeed = m_params.config.scan.jointSpeed;
     mp.jointAcceleration = m_params.config.scan.jointAcceleration;
+    mp.T_E_L = m_params.config.endEffector.T_E_L;
     auto motion = planTreatmentMotion(plan, m_params.config.scan.startJoints, mp);
     if (!motion) return makeError(motion.error().code, "dry run: " + motion.error().message);
     m_summary.hops = motion->hops;
@@ -53,8 +54,10 @@ class DryRun {
     if (!robot) return fail("robot", robot.error());
     m_robot = std::move(*robot);
     say(format("connected: robot %s:%d; the laser stays disarmed", robotParams.host.c_str(), robotParams.ports.rtde));
-    say(format("%zu moves checked: %zu shots, %zu slowed for the wrist (slowest %.1f mm/s), %zu hops",
-               motion->steps.size(), motion->shots, motion->slowed, 1e3 * motion->slowestSpeed, motion->hops));
+    say(format(
+        "%zu moves checked: %zu shots, %zu slowed for the wrist (slowest %.1f mm/s), %zu split to keep the "
+        "focus on the chord, %zu hops",
+        motion->steps.size(), motion->shots, motion->slowed, 1e3 * motion->slowestSpeed, motion->split, motion->hops));
     if (auto r = m_robot->powerOn(); !r) return fail("robot", r.error());
     if (auto r = m_robot->startControl(); !r) return fail("robot", r.error());
     auto visited = visitAll(plan, *motion);

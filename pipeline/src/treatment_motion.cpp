@@ -1,6 +1,8 @@
 #include "pipeline/treatment_motion.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -55,16 +57,74 @@ class Planner {
     m_out.steps.push_back(step);
   }
 
-  /// Joint move to the shot's approach pose, then straight down to the shot.
+  /// Joint move to the shot's approach pose, then straight down to the shot; where the approach pose or the
+  /// line down cannot be used (the arm near full stretch above the forehead), closer ones are tried.
   Expected<Joints> approach(const PlannedShot& shot, std::size_t region, std::size_t index, const std::string& name,
                             const std::string& what) {
-    const Pose above = backedOff(shot, m_p.approachDistance);
-    auto q = findReachable(above, *shot.joints, m_p.line.limits, m_p.approachMargins, m_p.line.dh);
-    if (!q)
-      return makeError(q.error().code,
-                       name + ": approach pose of shot " + std::to_string(index + 1) + ": " + q.error().message);
-    joint(*q, region, name + ": " + what);
-    return line(above, shot.pose.T_B_E, *q, m_p.toolSpeed, region, index, shotName(name, index));
+    std::optional<Error> first;
+    for (const double d : backOffDistances()) {
+      const Pose above = backedOff(shot, d);
+      auto q = findReachable(above, *shot.joints, m_p.line.limits, m_p.approachMargins, m_p.line.dh);
+      if (!q) {
+        if (!first) first = Error{q.error().code, "approach pose: " + q.error().message};
+        continue;
+      }
+      const std::size_t before = m_out.steps.size();
+      joint(*q, region, name + ": " + what);
+      auto down = line(above, shot.pose.T_B_E, *q, m_p.toolSpeed, region, index, shotName(name, index));
+      if (down) return down;
+      m_out.steps.resize(before);
+      if (!first) first = down.error();
+    }
+    return makeError(first->code, name + ": approach of shot " + std::to_string(index + 1) + ": " + first->message);
+  }
+
+  /// From shot a to shot b with the laser's focal point on the chord between them: the flange moves in a
+  /// straight line while the tool turns, so its focal point (`T_E_L` out) bulges off the chord by
+  /// |p_L| (1 - cos(theta / 2)) for a turn theta; the move is split into as many straight pieces (each
+  /// ending with the focal point on the chord) as keep that within `focalTolerance`.
+  Expected<Joints> shotToShot(const PlannedShot& a, const PlannedShot& b, const Joints& start, std::size_t region,
+                              std::size_t index, const std::string& what) {
+    const Eigen::Vector3d pL = m_p.T_E_L.translation();
+    const Eigen::Quaterniond ra(a.pose.T_B_E.linear());
+    Eigen::Quaterniond rb(b.pose.T_B_E.linear());
+    if (ra.dot(rb) < 0) rb.coeffs() = -rb.coeffs();
+    const double theta = ra.angularDistance(rb);
+    int pieces = 1;
+    if (pL.norm() > m_p.focalTolerance && theta > 0) {
+      const double perPiece = 2 * std::acos(1 - m_p.focalTolerance / pL.norm());
+      pieces = std::clamp(static_cast<int>(std::ceil(theta / perPiece)), 1, 64);
+    }
+    const Eigen::Vector3d fa = a.pose.T_B_E * pL, fb = b.pose.T_B_E * pL;
+    Pose from = a.pose.T_B_E;
+    Joints q = start;
+    for (int k = 1; k <= pieces; ++k) {
+      Pose to = b.pose.T_B_E;
+      if (k < pieces) {
+        const double t = static_cast<double>(k) / pieces;
+        const Eigen::Matrix3d R = ra.slerp(t, rb).toRotationMatrix();
+        to = makePose(R, fa + t * (fb - fa) - R * pL);
+      }
+      auto reached =
+          line(from, to, q, m_p.toolSpeed, region, k == pieces ? std::optional(index) : std::nullopt,
+               pieces == 1 ? what : what + " (piece " + std::to_string(k) + " of " + std::to_string(pieces) + ")");
+      if (!reached) return reached;
+      q = *reached;
+      from = to;
+    }
+    if (pieces > 1) ++m_out.split;
+    return q;
+  }
+
+  /// A straight move back out along the shot's normal (closer distances tried when the full one fails).
+  Expected<void> backOut(const PlannedShot& shot, const Joints& q, std::size_t region, const std::string& what) {
+    std::optional<Error> first;
+    for (const double d : backOffDistances()) {
+      auto out = line(shot.pose.T_B_E, backedOff(shot, d), q, m_p.toolSpeed, region, std::nullopt, what);
+      if (out) return {};
+      if (!first) first = out.error();
+    }
+    return tl::unexpected(*first);
   }
 
   Expected<void> region(const RegionPlan& plan, std::size_t region) {
@@ -80,17 +140,17 @@ class Planner {
       const PlannedShot& a = plan.shots[reachable[k - 1]];
       const PlannedShot& b = plan.shots[reachable[k]];
       const std::size_t before = m_out.steps.size();
-      auto next =
-          line(a.pose.T_B_E, b.pose.T_B_E, *q, m_p.toolSpeed, region, reachable[k], shotName(name, reachable[k]));
+      auto next = shotToShot(a, b, *q, region, reachable[k], shotName(name, reachable[k]));
       if (next) {
-        const double v = m_out.steps.back().speed;
+        double v = m_p.toolSpeed;
+        for (std::size_t i = before; i < m_out.steps.size(); ++i) v = std::min(v, m_out.steps[i].speed);
         if (v < m_p.toolSpeed * (1 - 1e-9)) ++m_out.slowed;
         m_out.slowestSpeed = std::min(m_out.slowestSpeed, v);
       } else {
-        // No straight way: out along the normal, round in joint space, down again.
         m_out.steps.resize(before);
-        auto out = line(a.pose.T_B_E, backedOff(a, m_p.approachDistance), *q, m_p.toolSpeed, region, std::nullopt,
-                        shotName(name, reachable[k - 1]) + ": back out for a hop (" + next.error().message + ")");
+        // No straight way: out along the normal, round in joint space, down again.
+        auto out = backOut(a, *q, region,
+                           shotName(name, reachable[k - 1]) + ": back out for a hop (" + next.error().message + ")");
         if (!out) return tl::unexpected(out.error());
         next = approach(b, region, reachable[k], name, "hop to shot " + std::to_string(reachable[k] + 1));
         if (!next) return tl::unexpected(next.error());
@@ -100,13 +160,15 @@ class Planner {
       ++m_out.shots;
     }
     const PlannedShot& last = plan.shots[reachable.back()];
-    auto out = line(last.pose.T_B_E, backedOff(last, m_p.approachDistance), *q, m_p.toolSpeed, region, std::nullopt,
-                    name + ": retract");
-    if (!out) return tl::unexpected(out.error());
-    return {};
+    return backOut(last, *q, region, name + ": retract");
   }
 
  private:
+  /// The approach distance, then closer ones (half, a fifth) for poses near the edge of the reach.
+  std::array<double, 3> backOffDistances() const {
+    return {m_p.approachDistance, 0.5 * m_p.approachDistance, 0.2 * m_p.approachDistance};
+  }
+
   const TreatmentMotionParams& m_p;
   TreatmentMotion& m_out;
 };

@@ -194,3 +194,67 @@ TEST(TreatmentMotion, APlanWithoutReachableShotsIsRefused) {
 
 }  // namespace
 }  // namespace skinlaser
+
+namespace skinlaser {
+namespace {
+
+TEST(TreatmentMotion, TheLasersFocusKeepsToTheChordWhereTheToolTurns) {
+  // Two shots 4 mm apart on skin that turns by 30 degrees (the side of the nose): with the focus 175 mm
+  // out of the flange one straight flange move would swing it 6 mm off the chord between the shots.
+  TreatmentMotionParams params;
+  params.T_E_L = makePose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 0.175});
+  const Eigen::Vector3d pL = params.T_E_L.translation();
+  Joints q = kStart;
+  const Pose E0 = forwardKinematics(q);
+  Pose E1 = rotatedAboutTool(E0, Eigen::Vector3d::UnitX(), 30.0 * M_PI / 180);
+  // Place the second flange pose so that its focus is 4 mm from the first's.
+  const Eigen::Vector3d f0 = E0 * pL, f1 = f0 + E0.linear() * Eigen::Vector3d(0, 0.004, 0);
+  E1.translation() = f1 - E1.linear() * pL;
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "nose";
+  for (const Pose& E : {E0, E1}) {
+    PlannedShot s;
+    s.pose.T_B_E = E;
+    auto j = checkReachable(E, q);
+    ASSERT_TRUE(j) << j.error().message;
+    s.joints = *j;
+    q = *j;
+    s.position = E * pL;
+    s.normal = -E.linear().col(2);
+    r.shots.push_back(s);
+  }
+  plan.regions.push_back(r);
+  auto motion = planTreatmentMotion(plan, kStart, params);
+  ASSERT_TRUE(motion) << motion.error().message;
+  EXPECT_EQ(motion->split, 1u);
+  EXPECT_EQ(motion->hops, 0u);
+  // Walk the pieces from shot 1 to shot 2: every flange line keeps the focus within 0.5 mm of the chord.
+  std::size_t first = 0, last = 0;
+  for (std::size_t i = 0; i < motion->steps.size(); ++i) {
+    if (motion->steps[i].shot == std::optional<std::size_t>(0)) first = i;
+    if (motion->steps[i].shot == std::optional<std::size_t>(1)) last = i;
+  }
+  ASSERT_GE(last, first + 2) << "the move should come in pieces";
+  double worst = 0;
+  for (std::size_t i = first + 1; i <= last; ++i) {
+    const Pose a = motion->steps[i - 1].T_B_E, b = motion->steps[i].T_B_E;
+    const Eigen::Quaterniond ra(a.linear()), rb(b.linear());
+    for (int k = 0; k <= 50; ++k) {
+      const double t = k / 50.0;
+      const Eigen::Vector3d flange = a.translation() + t * (b.translation() - a.translation());
+      const Eigen::Vector3d focus = flange + ra.slerp(t, rb).toRotationMatrix() * pL;
+      const Eigen::Vector3d along = (f1 - f0).normalized();
+      const Eigen::Vector3d offChord = (focus - f0) - (focus - f0).dot(along) * along;
+      worst = std::max(worst, offChord.norm());
+    }
+  }
+  EXPECT_LE(worst, 0.5e-3 + 1e-6);
+  // Without the split (identity T_E_L: the focus is the flange) it is one move.
+  auto plain = planTreatmentMotion(plan, kStart);
+  ASSERT_TRUE(plain);
+  EXPECT_EQ(plain->split, 0u);
+}
+
+}  // namespace
+}  // namespace skinlaser

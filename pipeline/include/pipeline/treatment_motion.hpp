@@ -4,11 +4,15 @@
 //   - a joint move to the approach pose (the first shot's flange pose backed off along the skin normal);
 //   - a straight move down to the first shot, then shot to shot, each a linear move whose speed and
 //     acceleration keep every joint inside its limits (linear_move.hpp; slower than the laser's pace
-//     where the wrist must turn fast);
+//     where the wrist must turn fast). The flange moves straight; where the tool turns between two shots
+//     the move is split into pieces so that the laser's focal point keeps within `focalTolerance` of the
+//     chord between the shots (a 20 degree turn would swing it 2.7 mm off with the focus 175 mm out);
 //   - where the straight line between two shots cannot be followed (it passes a singularity or a joint
 //     would change branch), a hop: back out along the normal, a joint move to the next shot's approach
 //     pose, straight down again;
 //   - after the last shot, a straight move back out along its normal.
+// Where an approach or back-out pose at the full distance cannot be used (near the edge of the reach, as
+// above the forehead with the arm almost stretched), half and a fifth of it are tried.
 // Then a joint move to the start joints. Unreachable shots (no joints in the plan) are left out. A step
 // that cannot be made safe (an approach pose out of reach, a hop that cannot be made) is an error naming
 // the region and the shot: nothing has moved yet.
@@ -30,6 +34,8 @@ struct TreatmentMotionParams {
   double jointSpeed = 1.0;             ///< rad/s of the joint moves (approach, hops, return)
   double jointAcceleration = 1.5;      ///< rad/s^2
   LinearMoveParams line;               ///< limits, margins and sampling of each straight move (speeds set per move)
+  Pose T_E_L = Pose::Identity();       ///< the laser's focal frame in the flange (EndEffectorConfig::T_E_L)
+  double focalTolerance = 0.5e-3;      ///< m the focal point may leave the chord between two shots
   SingularityMargins approachMargins;  ///< for the approach poses, as for a shot pose
 };
 
@@ -50,6 +56,7 @@ struct TreatmentMotion {
   std::size_t shots = 0;    ///< shots reached (every reachable shot of the plan)
   std::size_t hops = 0;     ///< shot-to-shot lines replaced by a hop
   std::size_t slowed = 0;   ///< shot-to-shot moves slower than toolSpeed to respect the joint limits
+  std::size_t split = 0;    ///< shot-to-shot moves split so that the focal point keeps to the chord
   double slowestSpeed = 0;  ///< m/s, the slowest shot-to-shot move
   double pathLength = 0;    ///< m, of the linear moves
 };
