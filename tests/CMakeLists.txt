@@ -8,7 +8,7 @@ set(LASER_TEST_OUT ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${LASER_TEST_OUT})
 
 function(laser_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "LOCK" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main Eigen3::Eigen
     nlohmann_json::nlohmann_json skinlaser::options)
@@ -27,7 +27,13 @@ function(laser_add_test name)
       <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp> <filesystem> <string> <vector>)
     set_property(GLOBAL PROPERTY LASER_TEST_PCH_OWNER ${name})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  # LOCK: tests that hold the same lock never run at the same time (each runs a whole simulated cell and a
+  # scan client; two of them on two cores under the sanitizers can starve the host's 100 Hz RTDE keepalive).
+  if(T_LOCK)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK "${T_LOCK}" LABELS "${T_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  endif()
 endfunction()
 
 laser_add_test(pipeline_core_test
@@ -147,11 +153,11 @@ laser_add_test(ur_robot_sim_test
 add_dependencies(ur_robot_sim_test skinlaser)
 laser_add_test(scan_cli_test
   SOURCES integration/scan_cli_test.cpp
-  LIBS skinlaser::devices skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration)
+  LIBS skinlaser::devices skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration LOCK scanning_cell)
 add_dependencies(scan_cli_test skinlaser skinlaser_assets)
 laser_add_test(gui_test
   SOURCES integration/gui_test.cpp
-  LIBS skinlaser::pipeline LABELS integration gui)
+  LIBS skinlaser::pipeline LABELS integration gui LOCK scanning_cell)
 add_dependencies(gui_test skinlaser skinlaser_assets)
 laser_add_test(dry_run_test
   SOURCES integration/dry_run_test.cpp
