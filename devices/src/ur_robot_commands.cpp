@@ -56,7 +56,7 @@ Expected<std::int32_t> UrRobot::issue(const Command& command) {
   return m_sequence;
 }
 
-Expected<void> UrRobot::requireReady(const char* what) const {
+Expected<void> UrRobot::requireReady(const char* what) {
   if (!m_controlStarted) {
     return makeError(ErrorCode::DeviceFault, std::string(what) + ": the control program is not started");
   }
@@ -68,9 +68,11 @@ Expected<void> UrRobot::requireReady(const char* what) const {
     return makeError(ErrorCode::DeviceFault, std::string(what) + ": safety mode " + ur::toString(s.safetyMode));
   }
   if (!s.controlProgramRunning()) {
-    return makeError(
-        ErrorCode::DeviceFault,
-        std::string(what) + ": the control program is not running (runtime state " + toString(s.runtimeState) + ")");
+    // Why it stopped, when the controller said so (e.g. its RTDE watchdog) since the last command.
+    const std::string reason = protectiveStopReason();
+    return makeError(ErrorCode::DeviceFault,
+                     std::string(what) + ": the control program is not running (runtime state " +
+                         toString(s.runtimeState) + ")" + (reason.empty() ? "" : ": " + reason));
   }
   return {};
 }
@@ -122,8 +124,10 @@ Expected<void> UrRobot::waitFor(std::int32_t seq, Wait wait, std::chrono::millis
       return makeError(ErrorCode::DeviceFault, std::string(what) + ": safety mode " + ur::toString(s->safetyMode));
     }
     if (!s->controlProgramRunning()) {
+      const std::string reason = protectiveStopReason();
       return makeError(ErrorCode::DeviceFault, std::string(what) + ": the control program stopped (runtime state " +
-                                                   toString(s->runtimeState) + ")");
+                                                   toString(s->runtimeState) + ")" +
+                                                   (reason.empty() ? "" : ": " + reason));
     }
     if (wait == Wait::Done && taken && s->ackSequence != seq) {
       return makeError(ErrorCode::DeviceFault, std::string(what) + ": replaced by a later command");

@@ -190,9 +190,12 @@ TEST_F(UrRobotThroughRelay, WatchdogStopsTheRobotWhenTheHostStopsWriting) {
   auto wait = robot->waitForMotion(5s);
   ASSERT_FALSE(wait);
   EXPECT_NE(wait.error().message.find("control program stopped"), std::string::npos) << wait.error().message;
+  // ... and why, in the controller's words from the primary interface.
+  EXPECT_NE(wait.error().message.find("watchdog"), std::string::npos) << wait.error().message;
   auto refused = robot->moveL(lineStart(), 0.1, 0.5);
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error().message.find("not running"), std::string::npos) << refused.error().message;
+  EXPECT_NE(refused.error().message.find("watchdog"), std::string::npos) << refused.error().message;
 }
 
 TEST(UrRobotSim, MalformedRtdePackagesCloseOnlyThatConnection) {

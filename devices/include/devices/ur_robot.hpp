@@ -166,10 +166,10 @@ class UrRobot : public RobotIo {
   Expected<std::int32_t> issue(const Command& command);
   Expected<void> waitFor(std::int32_t seq, Wait wait, std::chrono::milliseconds timeout, const char* what);
   Expected<void> sendLocked();
-  /// The controller's own words for a protective stop since the latest command (its error-code message on
-  /// the primary interface), e.g. "movel: joint 4 speed ... above the limit"; empty if none came.
+  /// The controller's own words for a protective stop or a stopped program since the latest command (its error-code
+  /// message on the primary interface), e.g. "movel: joint 4 speed ... above the limit"; empty if none came.
   std::string protectiveStopReason();
-  Expected<void> requireReady(const char* what) const;
+  Expected<void> requireReady(const char* what);
   Expected<void> setDigitalOut(ur::ControlCommand id, int n, bool value, const char* what);
   void keepaliveLoop();
   void startKeepalive();
