@@ -31,6 +31,7 @@ add_library(skinlaser_pipeline
   src/registration_point_to_plane.cpp
   src/rgbd_cloud.cpp
   src/surface_lattice.cpp
+  src/rim_chain.cpp
   src/shot_layout.cpp
   src/shot_plan.cpp
   src/json_geometry.cpp

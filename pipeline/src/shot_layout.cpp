@@ -12,6 +12,7 @@
 #include "pipeline/point_index.hpp"
 #include "pipeline/surface_distance.hpp"
 #include "region_raster.hpp"
+#include "rim_chain.hpp"
 #include "surface_lattice.hpp"
 
 namespace skinlaser {
@@ -207,28 +208,7 @@ std::vector<std::uint8_t> acceptanceMap(const RegionFrame& frame, const RegionRa
     ok[k] = !disksInside || diskOnRegion(frame, raster, frame.toWorld(s, t, raster.height(s, t)),
                                          detail::surfaceNormal(frame, raster, s, t), r, disk);
   }
-  // Cells within one step (3D) of a placed shot are within a step of it in the plane too.
-  const int reach = static_cast<int>(std::ceil(step / raster.cell())) + 1;
-  for (const LayoutShot& p : placed) {
-    const Eigen::Vector3d l = frame.toLocal(p.position);
-    const auto centre = raster.cellAt(std::clamp(l.x(), raster.sBegin(), raster.sEnd() - 1e-9),
-                                      std::clamp(l.y(), raster.tBegin(), raster.tEnd() - 1e-9));
-    if (!centre || l.x() < raster.sBegin() - step || l.x() > raster.sEnd() + step || l.y() < raster.tBegin() - step ||
-        l.y() > raster.tEnd() + step) {
-      continue;
-    }
-    const int c0 = static_cast<int>(*centre % static_cast<std::size_t>(raster.cols()));
-    const int r0 = static_cast<int>(*centre / static_cast<std::size_t>(raster.cols()));
-    for (int rr = std::max(0, r0 - reach); rr <= std::min(raster.rows() - 1, r0 + reach); ++rr) {
-      for (int cc = std::max(0, c0 - reach); cc <= std::min(raster.cols() - 1, c0 + reach); ++cc) {
-        const std::size_t k =
-            static_cast<std::size_t>(rr) * static_cast<std::size_t>(raster.cols()) + static_cast<std::size_t>(cc);
-        if (!ok[k]) continue;
-        const double s = raster.cellS(k), t = raster.cellT(k);
-        if ((frame.toWorld(s, t, raster.height(s, t)) - p.position).squaredNorm() < step * step) ok[k] = 0;
-      }
-    }
-  }
+  for (const LayoutShot& p : placed) detail::clearAround(frame, raster, ok, p.position, step);
   return ok;
 }
 
@@ -238,33 +218,68 @@ struct Candidate {
   double phaseS = 0, phaseT = 0;
 };
 
-/// Disks that fit where the lattice left room (along ragged edges, at the lattice's defects): candidates on
-/// a sub-grid of the region (an eighth of a step), nearest the region's edge first, each taken if its disk
-/// lies on the region and it is at least one step from every site. Each joins the row of the site nearest
-/// to it, in order along the row. Returns how many were added.
-std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, std::vector<std::vector<LatticeSite>>& rows,
-                     const Eigen::Vector2d& along, double step, double r, const SpacingGrid& placed,
-                     const DiskPattern& disk, const ShotLayoutParams& params) {
+/// Sites added off the lattice join the row of the site nearest to them (within twelve steps; the first
+/// row otherwise), then every row is put back in order along it.
+class RowJoiner {
+ public:
+  RowJoiner(std::vector<std::vector<LatticeSite>>& rows, double step) : m_rows(rows), m_step(step) {
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      for (const LatticeSite& site : rows[k]) m_hash[key(site.s, site.t)].push_back({site.x, k});
+    }
+  }
+  /// Some site of the rows lies nearer than `within`.
+  bool anyWithin(const LatticeSite& q, double within) const { return nearest(q, within) != nullptr; }
+  void join(const LatticeSite& q) {
+    const Placed* neighbour = nearest(q, 3 * m_step);
+    if (!neighbour) neighbour = nearest(q, 12 * m_step);
+    const std::size_t row = neighbour ? neighbour->row : 0;
+    if (m_rows.empty()) m_rows.emplace_back();
+    m_rows[row].push_back(q);
+    m_hash[key(q.s, q.t)].push_back({q.x, row});
+  }
+  /// Joins a site to the row of a site within three steps; false (nothing done) when there is none.
+  bool joinNear(const LatticeSite& q) {
+    if (!nearest(q, 3 * m_step)) return false;
+    join(q);
+    return true;
+  }
+  /// A row of its own, visited in the order given (a piece of the rim's chain away from the lattice).
+  void appendRow(std::vector<LatticeSite> row) {
+    for (const LatticeSite& q : row) m_hash[key(q.s, q.t)].push_back({q.x, m_rows.size()});
+    m_rows.push_back(std::move(row));
+    m_ordered.push_back(m_rows.size() - 1);
+  }
+  /// Puts every row but those appended in order along the rows.
+  void sortRows(const Eigen::Vector2d& along) {
+    for (std::size_t k = 0; k < m_rows.size(); ++k) {
+      if (std::find(m_ordered.begin(), m_ordered.end(), k) != m_ordered.end()) continue;
+      std::vector<LatticeSite>& row = m_rows[k];
+      std::stable_sort(row.begin(), row.end(), [&](const LatticeSite& a, const LatticeSite& b) {
+        return a.s * along.x() + a.t * along.y() < b.s * along.x() + b.t * along.y();
+      });
+    }
+  }
+
+ private:
   struct Placed {
     Eigen::Vector3d x;
     std::size_t row;
   };
-  std::unordered_map<std::int64_t, std::vector<Placed>> hash;
-  auto key = [step](double s, double t) {
-    const auto i = static_cast<std::int64_t>(std::floor(s / step)), j = static_cast<std::int64_t>(std::floor(t / step));
+  std::int64_t key(double s, double t) const {
+    const auto i = static_cast<std::int64_t>(std::floor(s / m_step));
+    const auto j = static_cast<std::int64_t>(std::floor(t / m_step));
     return (i << 32) ^ (j & 0xffffffff);
-  };
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    for (const LatticeSite& site : rows[k]) hash[key(site.s, site.t)].push_back({site.x, k});
   }
-  // The nearest placed site within one step (projected distances never exceed 3D ones), if any.
-  auto nearest = [&](const LatticeSite& q, double within) {
+  /// The nearest site within `within` (projected distances never exceed 3D ones: the cells within that
+  /// many steps each way hold every such site).
+  const Placed* nearest(const LatticeSite& q, double within) const {
     const Placed* best = nullptr;
     double bestD = within;
-    for (int di = -1; di <= 1; ++di) {
-      for (int dj = -1; dj <= 1; ++dj) {
-        const auto it = hash.find(key(q.s + di * step, q.t + dj * step));
-        if (it == hash.end()) continue;
+    const int reach = static_cast<int>(std::ceil(within / m_step));
+    for (int di = -reach; di <= reach; ++di) {
+      for (int dj = -reach; dj <= reach; ++dj) {
+        const auto it = m_hash.find(key(q.s + di * m_step, q.t + dj * m_step));
+        if (it == m_hash.end()) continue;
         for (const Placed& p : it->second) {
           const double d = (p.x - q.x).norm();
           if (d < bestD) {
@@ -275,7 +290,18 @@ std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, std::
       }
     }
     return best;
-  };
+  }
+  std::vector<std::vector<LatticeSite>>& m_rows;
+  std::vector<std::size_t> m_ordered;
+  double m_step;
+  std::unordered_map<std::int64_t, std::vector<Placed>> m_hash;
+};
+
+/// Disks that fit where the lattice left room (along ragged edges, at the lattice's defects): candidates on
+/// a sub-grid of the region (an eighth of a step), nearest the region's edge first, each taken if its disk
+/// lies on the region and it is at least one step from every site. Returns how many were added.
+std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, RowJoiner& rows, double step, double r,
+                     const SpacingGrid& placed, const DiskPattern& disk, const ShotLayoutParams& params) {
   struct Spot {
     double edge, s, t;
   };
@@ -291,22 +317,13 @@ std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, std::
   std::size_t added = 0;
   for (const Spot& sp : spots) {
     const LatticeSite q{sp.s, sp.t, frame.toWorld(sp.s, sp.t, raster.height(sp.s, sp.t))};
-    if (nearest(q, step * (1 - 1e-9)) || placed.anyWithin(q.x, step)) continue;
+    if (rows.anyWithin(q, step * (1 - 1e-9)) || placed.anyWithin(q.x, step)) continue;
     if (params.disksInside &&
         !diskOnRegion(frame, raster, q.x, detail::surfaceNormal(frame, raster, q.s, q.t), r, disk)) {
       continue;
     }
-    const Placed* neighbour = nearest(q, 3 * step);
-    const std::size_t row = neighbour ? neighbour->row : 0;
-    if (rows.empty()) rows.emplace_back();
-    rows[row].push_back(q);
-    hash[key(q.s, q.t)].push_back({q.x, row});
+    rows.join(q);
     ++added;
-  }
-  for (std::vector<LatticeSite>& row : rows) {
-    std::stable_sort(row.begin(), row.end(), [&](const LatticeSite& a, const LatticeSite& b) {
-      return a.s * along.x() + a.t * along.y() < b.s * along.x() + b.t * along.y();
-    });
   }
   return added;
 }
@@ -365,11 +382,10 @@ PreparedRegion prepareRegion(const RegionFrame& frame, const std::vector<Eigen::
 /// The lattice with its rows turned by `angle` (in the region's plane) at the phase (row 0's position
 /// across, its first site's along) that holds the most shots: phaseSteps^2 phases ranked, finer ones around
 /// the best few ranked, the best exactPhases of them grown.
-Candidate searchLattice(const PreparedRegion& region, double angle, const SpacingGrid& placed, const DiskPattern& disk,
-                        const ShotLayoutParams& params) {
+Candidate searchLattice(const PreparedRegion& region, const std::vector<std::uint8_t>& fits, double angle,
+                        const SpacingGrid& placed, const DiskPattern& disk, const ShotLayoutParams& params) {
   const RegionFrame& frame = region.frame;
   const RegionRaster& raster = *region.raster;
-  const std::vector<std::uint8_t>& fits = region.fits;
   const double spot = params.spotDiameter;
   const bool hex = params.pattern == ShotPattern::Hex;
   const double step = spot * (1.0 + params.spacingMargin);
@@ -580,18 +596,65 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   struct Oriented {
     double angle = 0;
     Candidate lattice;
-    std::size_t gapShots = 0;
+    std::size_t gapShots = 0, rimShots = 0;
+    std::size_t total() const { return lattice.accepted + gapShots + rimShots; }
+  };
+  const double step = spot * (1.0 + params.spacingMargin);
+  // The hexagonal layout also tries a chain of disks along the rim (rim_chain.hpp), the lattice filling
+  // what it leaves, and keeps it where it holds more shots (on narrow or ragged regions such as the upper
+  // lip).
+  std::vector<std::vector<LatticeSite>> rim;
+  std::size_t rimSites = 0;
+  std::vector<std::uint8_t> rimFits = prepared.fits;
+  SpacingGrid rimPlaced = placed;
+  if (params.pattern == ShotPattern::Hex && params.rimChain) {
+    auto accept = [&](const LatticeSite& site) {
+      if (placed.anyWithin(site.x, step)) return false;
+      if (!params.disksInside) return raster.onRegion(site.s, site.t);
+      return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), 0.5 * spot,
+                          disk);
+    };
+    detail::RimChainParams rp;
+    rp.step = step;
+    rim = detail::rimChain(frame, raster, rimFits, accept, rp);
+    for (const std::vector<LatticeSite>& chain : rim) {
+      for (const LatticeSite& site : chain) rimPlaced.insert(site.x);
+      rimSites += chain.size();
+    }
+  }
+  auto layout = [&](double angle, bool withRim) {
+    Oriented o{angle, searchLattice(prepared, withRim ? rimFits : prepared.fits, angle, withRim ? rimPlaced : placed,
+                                    disk, params)};
+    RowJoiner rows(o.lattice.rows, step);
+    if (withRim) {
+      // A rim site next to the lattice joins its row; runs of sites away from it are rows of their own.
+      for (const std::vector<LatticeSite>& chain : rim) {
+        std::vector<LatticeSite> run;
+        for (const LatticeSite& site : chain) {
+          if (rows.joinNear(site)) {
+            if (!run.empty()) rows.appendRow(std::move(run));
+            run.clear();
+          } else {
+            run.push_back(site);
+          }
+        }
+        if (!run.empty()) rows.appendRow(std::move(run));
+      }
+      o.rimShots = rimSites;
+    }
+    if (params.fillGaps) o.gapShots = fillGaps(frame, raster, rows, step, 0.5 * spot, placed, disk, params);
+    rows.sortRows({std::cos(angle), std::sin(angle)});
+    return o;
   };
   std::optional<Oriented> chosen;
   for (const double angle : angles) {
-    Oriented o{angle, searchLattice(prepared, angle, placed, disk, params), 0};
-    if (params.fillGaps) {
-      o.gapShots = fillGaps(frame, raster, o.lattice.rows, {std::cos(angle), std::sin(angle)},
-                            spot * (1.0 + params.spacingMargin), 0.5 * spot, placed, disk, params);
-    }
-    if (!chosen || o.lattice.accepted + o.gapShots > chosen->lattice.accepted + chosen->gapShots) {
-      chosen = std::move(o);
-    }
+    Oriented o = layout(angle, false);
+    if (!chosen || o.total() > chosen->total()) chosen = std::move(o);
+  }
+  // The rim's chain with the lattice at the orientation that served best without it.
+  if (!rim.empty()) {
+    Oriented o = layout(chosen->angle, true);
+    if (o.total() > chosen->total()) chosen = std::move(o);
   }
   const Oriented* best = &*chosen;
   out.rowDirection = (std::cos(best->angle) * frame.a + std::sin(best->angle) * frame.b).normalized();
@@ -601,6 +664,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   out.rejectedOutside = best->lattice.sites - best->lattice.accepted;
 
   out.gapShots = best->gapShots;
+  out.rimShots = best->rimShots;
 
   // S order; normals from the averaging kernel; no two disks nearer than a spot along the surface.
   const double minDistance = spot * (1.0 - 1e-9);

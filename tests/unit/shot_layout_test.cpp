@@ -222,3 +222,49 @@ TEST(ShotLayout, AScanVoxelSparserThanTheSpotStillGivesTheWholeLattice) {
   EXPECT_GE(c->coveredFraction, 0.77);
   EXPECT_LT(c->overlapFraction, 1e-4);
 }
+
+TEST(ShotLayout, ANarrowCurvedBandGetsAChainAlongItsRim) {
+  // A flat half annulus 9 mm wide (radii 16 and 25 mm), like an upper lip: two spots and a bit across, its
+  // edges curved. The rest of the 60 x 60 mm square bounds it.
+  const double step = 0.00025, r0 = 0.016, r1 = 0.025;
+  std::vector<SurfacePoint> band, around;
+  std::vector<double> areas;
+  for (double x = -0.03 + step / 2; x < 0.03; x += step) {
+    for (double y = -0.005 + step / 2; y < 0.03; y += step) {
+      const double r = std::hypot(x, y);
+      const bool inBand = y >= 0 && r >= r0 && r <= r1;
+      (inBand ? band : around).push_back(point({x, y, 0}, Eigen::Vector3d::UnitZ()));
+      if (inBand) areas.push_back(step * step);
+    }
+  }
+  ShotLayoutParams lattice;
+  lattice.rimChain = false;
+  auto without = layoutShots(band, around, lattice);
+  auto with = layoutShots(band, around, {});
+  ASSERT_TRUE(without && with);
+  auto scored = [&](const RegionShotLayout& l) {
+    auto c = evaluateCoverage(band, disks(l), {0.004}, areas);
+    EXPECT_TRUE(c);
+    return c ? *c : CoverageResult{};
+  };
+  const CoverageResult a = scored(*without), b = scored(*with);
+  std::printf("band: lattice %zu shots Phi %.3f | with the rim chain %zu shots (%zu on the rim) Phi %.3f\n",
+              without->shots.size(), a.coveredFraction, with->shots.size(), with->rimShots, b.coveredFraction);
+  EXPECT_GT(with->rimShots, 20u);
+  EXPECT_GT(with->shots.size(), without->shots.size() + 2);
+  EXPECT_GT(b.coveredFraction, a.coveredFraction + 0.03);
+  EXPECT_EQ(b.overlapFraction, 0.0);
+  for (const LayoutShot& s : with->shots) {  // every disk inside the band
+    const double r = std::hypot(s.position.x(), s.position.y());
+    EXPECT_GE(r, r0 + 0.002 - 4e-4) << s.position.transpose();
+    EXPECT_LE(r, r1 - 0.002 + 4e-4) << s.position.transpose();
+    EXPECT_GE(s.position.y(), 0.002 - 4e-4) << s.position.transpose();
+  }
+  // Each edge's chain is visited along it: every move to the next shot is a spot (the chain's step), but
+  // one from the outer edge to the inner.
+  std::size_t longer = 0;
+  for (std::size_t k = 1; k < with->shots.size(); ++k) {
+    if ((with->shots[k].position - with->shots[k - 1].position).norm() > 0.0045) ++longer;
+  }
+  EXPECT_LE(longer, 1u);
+}

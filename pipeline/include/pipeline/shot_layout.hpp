@@ -10,9 +10,11 @@
 // by row with exact 3D distances between neighbours (so spacing holds along the surface, as the paper's
 // strip width d_s = spot / cos(o_x) does for one strip), and its phase (where row 0 and its first shot
 // lie) is searched for the most shots in the region. Partial rows at the edges are kept, every row is
-// visited. With disksInside (the default) a shot is kept only if its whole disk lies on the region: rim
-// and inner points of the disk, on the tangent plane, must fall on region cells (region points nearer
-// than any point of another region; this follows concave outlines and holes). Each shot's normal is the
+// visited. A lattice meets the outline at whatever phase it has, so the hexagonal layout is also tried with
+// a chain of disks along the rim (each touching the edge and its neighbour, rim_chain.hpp) and the lattice
+// filling the rest; the one holding more shots is kept. With disksInside (the default) a shot is kept only if its whole
+// disk lies on the region: rim and inner points of the disk, on the tangent plane, must fall on region cells (region
+// points nearer than any point of another region; this follows concave outlines and holes). Each shot's normal is the
 // normalised mean normal of the region points within the averaging kernel (the paper's k_avg, widened
 // to the six nearest points on a sampling too sparse to put six under it); its
 // position is on the surface fitted to them. No two shots of the layout are closer than one spot along
@@ -48,6 +50,9 @@ struct ShotLayoutParams {
   /// Then add a disk wherever one still fits (along ragged edges, at the lattice's defects on curved skin),
   /// nearest the region's edge first; it joins the nearest row.
   bool fillGaps = true;
+  /// Hexagonal layout: also try a chain of disks that each touch the region's edge and their neighbour,
+  /// the lattice filling the rest, and keep it where it holds more shots.
+  bool rimChain = true;
 };
 
 struct LayoutShot {
@@ -66,6 +71,7 @@ struct RegionShotLayout {
   std::size_t rejectedSpacing = 0;  ///< sites dropped because another shot was nearer than a spot
   std::size_t rejectedOffSkin = 0;  ///< sites with no sampled skin under them, or skin facing away
   std::size_t gapShots = 0;         ///< shots added off the lattice where a disk still fitted
+  std::size_t rimShots = 0;         ///< shots of the chain along the region's rim
   double pointSpacing = 0;          ///< m, median nearest-neighbour distance of the region's points
   double holeRadius = 0;            ///< m, sampling holes closed in the region's raster
   double area = 0;                  ///< m^2, the region's raster area projected on its plane
