@@ -15,6 +15,7 @@ add_library(skinlaser_console STATIC
   gui/console.cpp
   gui/cloud_view.cpp
   gui/clean_tool.cpp
+  gui/custom_region.cpp
   gui/plan_step.cpp
 )
 target_link_libraries(skinlaser_console PUBLIC skinlaser::app skinlaser::render skinlaser::pipeline)

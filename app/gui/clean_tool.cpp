@@ -10,6 +10,7 @@ namespace {
 
 constexpr float kButtonHeight = 56.0f;
 constexpr double kMinStrokeStep = 4.0;  ///< px between freehand lasso samples
+constexpr ImU32 kLassoColour = IM_COL32(255, 230, 60, 255);
 
 bool toggle(const char* label, bool on, float width) {
   if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
@@ -19,6 +20,39 @@ bool toggle(const char* label, bool on, float width) {
 }
 
 }  // namespace
+
+Eigen::Vector2d pointerInView(const Eigen::Vector4f& rect, bool& over) {
+  const ImGuiIO& io = ImGui::GetIO();
+  const Eigen::Vector2d mouse(io.MousePos.x - rect[0], io.MousePos.y - rect[1]);
+  over = !io.WantCaptureMouse && mouse.x() >= 0 && mouse.y() >= 0 && mouse.x() < rect[2] && mouse.y() < rect[3];
+  return mouse;
+}
+
+bool trackFreehand(const Eigen::Vector4f& rect, std::vector<Eigen::Vector2d>& lasso, bool& drawing) {
+  bool over = false;
+  const Eigen::Vector2d mouse = pointerInView(rect, over);
+  if (over && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+    drawing = true;
+    lasso.assign(1, mouse);
+  }
+  if (drawing && ImGui::IsMouseDown(ImGuiMouseButton_Left) && (mouse - lasso.back()).norm() >= kMinStrokeStep) {
+    lasso.push_back(mouse);
+  }
+  if (drawing && ImGui::IsMouseReleased(ImGuiMouseButton_Left)) {
+    drawing = false;
+    if (lasso.size() >= 3) return true;
+    lasso.clear();
+  }
+  return false;
+}
+
+void drawLassoOutline(const Eigen::Vector4f& rect, std::span<const Eigen::Vector2d> lasso) {
+  ImDrawList* draw = ImGui::GetForegroundDrawList();
+  for (std::size_t i = 1; i < lasso.size(); ++i) {
+    draw->AddLine(ImVec2(rect[0] + float(lasso[i - 1].x()), rect[1] + float(lasso[i - 1].y())),
+                  ImVec2(rect[0] + float(lasso[i].x()), rect[1] + float(lasso[i].y())), kLassoColour, 3.0f);
+  }
+}
 
 std::vector<std::uint8_t> applySelection(const std::vector<std::uint8_t>& kept,
                                          std::span<const std::size_t> shownToScan,
@@ -123,40 +157,20 @@ bool CleanTool::apply(const ScreenView& view, std::span<const SurfacePoint> show
 
 bool CleanTool::handleView(const Eigen::Vector4f& rect, const ScreenView& view, std::span<const SurfacePoint> shown,
                            std::span<const std::size_t> shownToScan, std::string& error) {
-  const ImGuiIO& io = ImGui::GetIO();
-  const Eigen::Vector2d mouse(io.MousePos.x - rect[0], io.MousePos.y - rect[1]);
-  const bool over =
-      !io.WantCaptureMouse && mouse.x() >= 0 && mouse.y() >= 0 && mouse.x() < rect[2] && mouse.y() < rect[3];
+  bool over = false;
+  const Eigen::Vector2d mouse = pointerInView(rect, over);
   bool applied = false;
   if (options.shape == LassoShape::Freehand) {
-    if (over && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
-      m_drawing = true;
-      m_lasso.assign(1, mouse);
-    }
-    if (m_drawing && ImGui::IsMouseDown(ImGuiMouseButton_Left) && (mouse - m_lasso.back()).norm() >= kMinStrokeStep) {
-      m_lasso.push_back(mouse);
-    }
-    if (m_drawing && ImGui::IsMouseReleased(ImGuiMouseButton_Left)) {
-      m_drawing = false;
-      if (m_lasso.size() >= 3) {
-        applied = apply(view, shown, shownToScan, error);
-      } else {
-        m_lasso.clear();
-      }
-    }
+    if (trackFreehand(rect, m_lasso, m_drawing)) applied = apply(view, shown, shownToScan, error);
   } else if (over && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
     m_lasso.push_back(mouse);
   }
   // The outline, and the polygon's Apply / Clear next to the view's bottom edge.
-  ImDrawList* draw = ImGui::GetForegroundDrawList();
-  const ImU32 colour = IM_COL32(255, 230, 60, 255);
-  for (std::size_t i = 1; i < m_lasso.size(); ++i) {
-    draw->AddLine(ImVec2(rect[0] + float(m_lasso[i - 1].x()), rect[1] + float(m_lasso[i - 1].y())),
-                  ImVec2(rect[0] + float(m_lasso[i].x()), rect[1] + float(m_lasso[i].y())), colour, 3.0f);
-  }
+  drawLassoOutline(rect, m_lasso);
   if (options.shape == LassoShape::Polygon) {
     for (const Eigen::Vector2d& p : m_lasso)
-      draw->AddCircleFilled(ImVec2(rect[0] + float(p.x()), rect[1] + float(p.y())), 7.0f, colour);
+      ImGui::GetForegroundDrawList()->AddCircleFilled(ImVec2(rect[0] + float(p.x()), rect[1] + float(p.y())), 7.0f,
+                                                      kLassoColour);
     ImGui::SetNextWindowPos(ImVec2(rect[0] + 16.0f, rect[1] + rect[3] - kButtonHeight - 40.0f));
     ImGui::Begin("Polygon", nullptr,
                  ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |

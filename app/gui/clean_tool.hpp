@@ -24,6 +24,16 @@ struct CleanOptions {
   bool visibleOnly = false;  ///< false: through all depths
 };
 
+/// The pointer in view pixels (top-left origin) of the view rectangle `rect` (left, top, width, height);
+/// `over`: it is over the view and no panel takes it.
+Eigen::Vector2d pointerInView(const Eigen::Vector4f& rect, bool& over);
+/// Free-hand lasso input: a press over the view starts a stroke, moving adds samples a few pixels apart,
+/// the release ends it. True when a stroke of three or more samples has just ended (left in `lasso`); a
+/// shorter one is dropped.
+bool trackFreehand(const Eigen::Vector4f& rect, std::vector<Eigen::Vector2d>& lasso, bool& drawing);
+/// The lasso's outline over the view.
+void drawLassoOutline(const Eigen::Vector4f& rect, std::span<const Eigen::Vector2d> lasso);
+
 /// The kept-mask after one lasso: `selected` is over the shown points, `shownToScan` maps them to the scan's.
 /// Pure.
 std::vector<std::uint8_t> applySelection(const std::vector<std::uint8_t>& kept,

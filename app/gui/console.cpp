@@ -95,6 +95,7 @@ Console::Console(ConsoleParams params) : m_params(std::move(params)) {
 void Console::openScan(ScanOutcome scan) {
   m_scan = std::move(scan);
   m_clean.reset(m_scan->cloud.size());
+  m_custom.reset(m_scan->cloud.size());
   m_selected.fill(false);
   for (FaceRegion r : kFaceRegions) {
     if (m_scan->regions && m_scan->regions->counts[static_cast<std::size_t>(r)] > 0)
@@ -194,7 +195,7 @@ void Console::pickUpResults(render::Window& window) {
 
 void Console::checkPlanStillValid() {
   if (!m_planStep.plan()) return;
-  if (m_clean.kept() != m_plannedKept || m_selected != m_plannedSelected) {
+  if (m_clean.kept() != m_plannedKept || m_selected != m_plannedSelected || m_custom.mask() != m_plannedCustom) {
     m_planStep.clearPlan("the points or the selected regions changed since it was made");
     m_overlayDirty = true;
   }
@@ -236,10 +237,7 @@ void Console::startPlan() {
     m_messageIsError = true;
     return;
   }
-  std::vector<FaceRegion> regions;
-  for (FaceRegion r : kFaceRegions) {
-    if (m_selected[static_cast<std::size_t>(r)] && m_keptCounts[static_cast<std::size_t>(r)] > 0) regions.push_back(r);
-  }
+  const std::vector<FaceRegion> regions = regionsToPlan();
   const ShotPlanParams params = shotPlanParamsFor(m_params.config, *laser, m_planStep.settings.pattern);
   auto pending = std::make_shared<PlanOutcome>();
   pending->laser = *laser;
@@ -276,6 +274,7 @@ void Console::startPlan() {
   m_pendingPlan = pending;
   m_plannedKept = m_clean.kept();
   m_plannedSelected = m_selected;
+  m_plannedCustom = m_custom.mask();
   m_message = "planning...";
   m_messageIsError = false;
 }
@@ -321,12 +320,14 @@ void Console::showCloud(bool refit) {
   m_shownLabels.clear();
   std::vector<FaceRegion>& labels = m_shownLabels;
   m_keptCounts.fill(0);
+  std::vector<FaceRegion> scanLabels;
+  if (m_scan->regions) scanLabels = withCustomRegion(m_scan->regions->labels, m_custom.mask());
   for (std::size_t i = 0; i < m_scan->cloud.size(); ++i) {
     if (i < kept.size() && kept[i] == 0) continue;
     m_shown.points.push_back(m_scan->cloud.points[i]);
     m_shownToScan.push_back(i);
     if (m_scan->regions) {
-      labels.push_back(m_scan->regions->labels[i]);
+      labels.push_back(scanLabels[i]);
       ++m_keptCounts[static_cast<std::size_t>(labels.back())];
     }
   }
@@ -357,7 +358,23 @@ void Console::frame(render::Window& window) {
   m_controls["view"] = {static_cast<int>(viewLeft), static_cast<int>(viewTop), static_cast<int>(viewWidth),
                         static_cast<int>(viewHeight)};
   const bool cleaning = m_step == ConsoleStep::Clean && !m_view.empty();
-  m_view.setLeftDragOrbits(!cleaning);
+  if (m_step != ConsoleStep::Regions && m_custom.armed()) m_custom.arm(false);
+  const bool drawingCustom = m_step == ConsoleStep::Regions && m_custom.armed() && !m_view.empty();
+  m_view.setLeftDragOrbits(!cleaning && !drawingCustom);
+  if (drawingCustom) {
+    std::string error;
+    if (m_custom.handleView({viewLeft, viewTop, viewWidth, viewHeight}, m_view.screenView(), m_shown.points,
+                            m_shownToScan, error)) {
+      m_selected[static_cast<std::size_t>(FaceRegion::Custom)] = true;
+      m_message = "custom region: " + std::to_string(m_custom.count()) + " points";
+      m_messageIsError = false;
+      showCloud(false);
+    }
+    if (!error.empty()) {
+      m_message = error;
+      m_messageIsError = true;
+    }
+  }
   if (cleaning) {
     std::string error;
     if (m_clean.handleView({viewLeft, viewTop, viewWidth, viewHeight}, m_view.screenView(), m_shown.points,
@@ -517,35 +534,84 @@ void Console::drawRegionsPanel() {
   }
   // Short enough for the sidebar; the buttons below say what they do ("[x] nose": tap to deselect).
   if (ImGui::Checkbox("Colour by region", &m_colourByRegion)) m_viewDirty = true;
+  // Two columns laid out as the face is seen: the patient's right on the left of the screen.
+  const float half = 0.5f * (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x);
+  constexpr std::array<FaceRegion, 8> kGrid = {FaceRegion::RightCheek, FaceRegion::LeftCheek, FaceRegion::RightJaw,
+                                               FaceRegion::LeftJaw,    FaceRegion::Forehead,  FaceRegion::Nose,
+                                               FaceRegion::UpperLip,   FaceRegion::Custom};
+  for (std::size_t i = 0; i < kGrid.size(); ++i) {
+    if (i % 2 == 1) ImGui::SameLine();
+    drawRegionButton(kGrid[i], half);
+  }
+  drawCustomRegionControls(half);
   const SegmentationResult& seg = *m_scan->regions;
   for (FaceRegion r : kFaceRegions) {
-    const auto k = static_cast<std::size_t>(r);
-    const Rgb c = render::regionColour(r);
-    const ImVec4 colour(c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, 1.0f);
-    const bool usable = m_keptCounts[k] > 0;
-    ImGui::PushID(static_cast<int>(k));
-    ImGui::PushStyleColor(ImGuiCol_Button, m_selected[k] ? colour : ImVec4(0.25f, 0.26f, 0.30f, 1.0f));
-    // On a touchscreen the last tap stays "hovered": the hover colour must keep the label readable.
-    ImGui::PushStyleColor(ImGuiCol_ButtonHovered, m_selected[k] ? colour : ImVec4(0.32f, 0.33f, 0.38f, 1.0f));
-    ImGui::PushStyleColor(ImGuiCol_Text, m_selected[k] ? ImVec4(0.05f, 0.05f, 0.08f, 1.0f) : colour);
-    char label[96];
-    std::snprintf(label, sizeof label, "%s %s  (%zu points)", m_selected[k] ? "[x]" : "[ ]", toString(r),
-                  m_keptCounts[k]);
-    if (!usable) ImGui::BeginDisabled();
-    if (ImGui::Button(label, ImVec2(-1.0f, 52.0f)) && usable) {
-      m_selected[k] = !m_selected[k];
-      m_viewDirty = true;
-    }
-    recordControl(std::string("region_") + toString(r));
-    if (!usable) ImGui::EndDisabled();
-    ImGui::PopStyleColor(3);
-    if (seg.regionErrors[k]) {
+    if (const auto& error = seg.regionErrors[static_cast<std::size_t>(r)]) {
       ImGui::PushStyleColor(ImGuiCol_Text, kErrorText);
-      ImGui::TextWrapped("%s", seg.regionErrors[k]->message.c_str());
+      ImGui::TextWrapped("%s: %s", toString(r), error->message.c_str());
       ImGui::PopStyleColor();
     }
-    ImGui::PopID();
   }
+}
+
+void Console::drawRegionButton(FaceRegion r, float width) {
+  const auto k = static_cast<std::size_t>(r);
+  const Rgb c = render::regionColour(r);
+  const ImVec4 colour(c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, 1.0f);
+  const bool usable = m_keptCounts[k] > 0;
+  ImGui::PushID(static_cast<int>(k));
+  ImGui::PushStyleColor(ImGuiCol_Button, m_selected[k] ? colour : ImVec4(0.25f, 0.26f, 0.30f, 1.0f));
+  // On a touchscreen the last tap stays "hovered": the hover colour must keep the label readable.
+  ImGui::PushStyleColor(ImGuiCol_ButtonHovered, m_selected[k] ? colour : ImVec4(0.32f, 0.33f, 0.38f, 1.0f));
+  ImGui::PushStyleColor(ImGuiCol_Text, m_selected[k] ? ImVec4(0.05f, 0.05f, 0.08f, 1.0f) : colour);
+  char label[96];
+  if (r == FaceRegion::Custom && m_custom.count() == 0) {
+    std::snprintf(label, sizeof label, "custom\nnone drawn");
+  } else {
+    std::snprintf(label, sizeof label, "%s %s\n%zu points", m_selected[k] ? "[x]" : "[ ]", toString(r),
+                  m_keptCounts[k]);
+  }
+  if (!usable) ImGui::BeginDisabled();
+  if (ImGui::Button(label, ImVec2(width, 68.0f)) && usable) {
+    m_selected[k] = !m_selected[k];
+    m_viewDirty = true;
+  }
+  recordControl(std::string("region_") + toString(r));
+  if (!usable) ImGui::EndDisabled();
+  ImGui::PopStyleColor(3);
+  ImGui::PopID();
+}
+
+void Console::drawCustomRegionControls(float width) {
+  const bool armed = m_custom.armed();
+  if (armed) ImGui::PushStyleColor(ImGuiCol_Button, ImGui::GetStyleColorVec4(ImGuiCol_ButtonActive));
+  if (ImGui::Button(armed ? "Drawing..." : "Draw custom", ImVec2(width, 56.0f))) m_custom.arm(!armed);
+  if (armed) ImGui::PopStyleColor();
+  recordControl("custom_draw");
+  ImGui::SameLine();
+  const bool any = m_custom.count() > 0;
+  if (!any) ImGui::BeginDisabled();
+  if (ImGui::Button("Clear custom", ImVec2(width, 56.0f))) {
+    m_custom.clear();
+    m_selected[static_cast<std::size_t>(FaceRegion::Custom)] = false;
+    m_viewDirty = true;
+  }
+  recordControl("custom_clear");
+  if (!any) ImGui::EndDisabled();
+  if (m_custom.armed()) {
+    ImGui::TextWrapped("Loop a finger around the skin to treat.");
+  }
+}
+
+std::vector<FaceRegion> Console::regionsToPlan() const {
+  std::vector<FaceRegion> regions;
+  auto add = [&](FaceRegion r) {
+    const auto k = static_cast<std::size_t>(r);
+    if (m_selected[k] && m_keptCounts[k] > 0) regions.push_back(r);
+  };
+  for (FaceRegion r : kFaceRegions) add(r);
+  add(FaceRegion::Custom);
+  return regions;
 }
 
 void Console::drawPlanPanel() {
@@ -554,11 +620,7 @@ void Console::drawPlanPanel() {
     return;
   }
   const TaskRunner::Status& status = m_status;  // read once per frame
-  std::size_t selected = 0;
-  for (FaceRegion r : kFaceRegions) {
-    const auto k = static_cast<std::size_t>(r);
-    selected += m_selected[k] && m_keptCounts[k] > 0;
-  }
+  const std::size_t selected = regionsToPlan().size();
   const bool canPlan = selected > 0 && !status.running;
   const std::string why = status.running ? "A task is running." : selected == 0 ? "Select a region (step 3)." : "";
   const PlanStep::Action action = m_planStep.drawPanel(m_params.config.laser.limits, canPlan, why,
@@ -665,9 +727,12 @@ std::string Console::describeState() const {
     if (m_scan->regions) {
       s << "regions";
       for (FaceRegion r : kFaceRegions) s << " " << toString(r) << "=" << m_keptCounts[static_cast<std::size_t>(r)];
+      s << "\ncustom points " << m_keptCounts[static_cast<std::size_t>(FaceRegion::Custom)] << " drawing "
+        << (m_custom.armed() ? 1 : 0);
       s << "\nselected";
       for (FaceRegion r : kFaceRegions)
         if (m_selected[static_cast<std::size_t>(r)]) s << " " << toString(r);
+      if (m_selected[static_cast<std::size_t>(FaceRegion::Custom)]) s << " " << toString(FaceRegion::Custom);
       s << "\n";
     }
   }

@@ -1,6 +1,7 @@
 #pragma once
 // The operator console: the steps the operator follows at the chair, each a panel on the left (Scan,
-// Regions), the face in the 3D view on the right, START and STOP always on screen, and a status bar.
+// Clean, Regions with a custom region drawn on the face, Plan, Treat), the face in the 3D view on the
+// right, START and STOP always on screen, and a status bar.
 // Everything long (the scan with the robot and camera, the reconstruction, the segmentation) runs as a
 // task of the worker layer; a frame only reads its status and picks up its result once it has finished.
 #include <array>
@@ -13,6 +14,7 @@
 
 #include "gui/clean_tool.hpp"
 #include "gui/cloud_view.hpp"
+#include "gui/custom_region.hpp"
 #include "gui/plan_step.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/face_regions.hpp"
@@ -68,6 +70,11 @@ class Console {
   void drawSidebar(float width, float height);
   void drawScanPanel();
   void drawRegionsPanel();
+  /// One region's select / deselect button.
+  void drawRegionButton(FaceRegion region, float width);
+  void drawCustomRegionControls(float width);
+  /// The regions to plan: selected and with kept points, the seven then the custom one.
+  std::vector<FaceRegion> regionsToPlan() const;
   void drawPlanPanel();
   void drawTreatPanel();
   void drawTaskLog(const TaskRunner::Status& status, const char* what);
@@ -98,17 +105,19 @@ class Console {
   std::uint64_t m_pickedGeneration = 0;
   CloudView m_view;
   CleanTool m_clean;
-  Cloud m_shown;                              ///< the scan's kept points, as drawn
-  std::vector<std::size_t> m_shownToScan;     ///< their indices in the scan
-  std::vector<FaceRegion> m_shownLabels;      ///< their regions (when the scan has regions)
-  std::array<std::size_t, 8> m_keptCounts{};  ///< kept points per region
+  Cloud m_shown;                                              ///< the scan's kept points, as drawn
+  std::vector<std::size_t> m_shownToScan;                     ///< their indices in the scan
+  std::vector<FaceRegion> m_shownLabels;                      ///< their regions (when the scan has regions)
+  std::array<std::size_t, kRegionLabelCount> m_keptCounts{};  ///< kept points per region (the custom one too)
   ConsoleStep m_step = ConsoleStep::Scan;
   bool m_colourByRegion = true;
-  std::array<bool, 8> m_selected{};  ///< by FaceRegion value
+  std::array<bool, kRegionLabelCount> m_selected{};  ///< by FaceRegion value
+  CustomRegionTool m_custom;
   bool m_viewDirty = false;
   PlanStep m_planStep;
   std::vector<std::uint8_t> m_plannedKept;  ///< the clean mask and regions the plan was made for
-  std::array<bool, 8> m_plannedSelected{};
+  std::array<bool, kRegionLabelCount> m_plannedSelected{};
+  std::vector<std::uint8_t> m_plannedCustom;
   bool m_overlayDirty = false;
   std::size_t m_overlayVisited = 0;
   std::optional<std::size_t> m_overlayTool;

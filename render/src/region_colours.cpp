@@ -3,14 +3,14 @@
 namespace skinlaser::render {
 
 Rgb regionColour(FaceRegion region) {
-  static constexpr std::array<Rgb, 8> kColours = {Rgb{128, 128, 128}, Rgb{230, 80, 80},  Rgb{240, 160, 60},
-                                                  Rgb{80, 160, 230},  Rgb{90, 200, 200}, Rgb{120, 200, 90},
-                                                  Rgb{200, 110, 220}, Rgb{240, 220, 80}};
+  static constexpr std::array<Rgb, kRegionLabelCount> kColours = {
+      Rgb{128, 128, 128}, Rgb{230, 80, 80},   Rgb{240, 160, 60}, Rgb{80, 160, 230}, Rgb{90, 200, 200},
+      Rgb{120, 200, 90},  Rgb{200, 110, 220}, Rgb{240, 220, 80}, Rgb{250, 250, 250}};
   const auto k = static_cast<std::size_t>(region);
   return k < kColours.size() ? kColours[k] : kColours[0];
 }
 
-void colourByRegion(Cloud& cloud, std::span<const FaceRegion> labels, const std::array<bool, 8>& selected) {
+void colourByRegion(Cloud& cloud, std::span<const FaceRegion> labels, std::span<const bool> selected) {
   if (labels.size() != cloud.size()) return;
   cloud.hasColors = true;
   for (std::size_t i = 0; i < cloud.size(); ++i) {

@@ -1,9 +1,9 @@
 // `skinlaser gui` in a real window under Xvfb, with the simulated cell the console starts itself, driven by
 // synthetic clicks (xdotool) as an operator's taps: start the scan, watch it run, lasso-delete the top of
-// the head and undo it, see the seven regions and keep two, have a too-small spot refused, plan, preview
-// with the tool animated, START the dry run, STOP it, close. Checked through the console's state file (its
-// step, task, regions, settings, plan and where each control is on screen); screenshots of every step go
-// to test-output/gui/.
+// the head and undo it, see the seven regions and keep two, draw a custom region on a cheek, have a
+// too-small spot refused, plan, preview with the tool animated, START the dry run, STOP it, close. Checked
+// through the console's state file (its step, task, regions, settings, plan and where each control is on
+// screen); screenshots of every step go to test-output/gui/.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -229,6 +229,26 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
   EXPECT_EQ(s["selected"], "nose upper_lip") << s["selected"];
   screenshot("06_two_regions_selected");
 
+  // A custom region: a loop drawn on the cheek on the screen's left (the patient's right cheek) takes the
+  // skin seen inside it, and is selected with the two.
+  ASSERT_TRUE(tap(state, "custom_draw")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "custom", "drawing 1", 10s)) << readFile(state);
+  ASSERT_TRUE(input(state, {"mousemove " + at(0.37, 0.45), "mousedown 1", "mousemove " + at(0.44, 0.45),
+                            "mousemove " + at(0.44, 0.53), "mousemove " + at(0.37, 0.53), "mousemove " + at(0.37, 0.46),
+                            "mouseup 1"}));
+  ASSERT_TRUE(waitForState(state, "custom", "drawing 0", 30s)) << readFile(state);
+  s = parseState(readFile(state));
+  {
+    std::istringstream custom(s["custom"]);  // "points N drawing 0"
+    std::string word;
+    long points = 0;
+    custom >> word >> points;
+    EXPECT_GT(points, 100) << s["custom"];
+    EXPECT_LT(points, 1700) << s["custom"] << ": more than the loop around part of one cheek";
+  }
+  EXPECT_EQ(s["selected"], "nose upper_lip custom") << s["selected"];
+  screenshot("06b_custom_region");
+
   // Plan: a spot too small for 600 mJ is refused with the fluence as the reason; back at 4 mm it plans.
   ASSERT_TRUE(tap(state, "step_plan")) << readFile(state);
   ASSERT_TRUE(waitForState(state, "step", "plan", 20s)) << readFile(state);
@@ -260,10 +280,11 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
     plan >> word >> shots >> word >> reachable >> word >> phi >> word >> overlap;
     EXPECT_GT(shots, 30) << s["plan"];
     EXPECT_EQ(reachable, shots) << s["plan"];
-    EXPECT_GT(phi, 0.4) << s["plan"];  // the nose and the upper lip, jointly (hex, 4 mm, disks inside)
+    EXPECT_GT(phi, 0.4) << s["plan"];  // nose, upper lip and the custom patch, jointly (hex, 4 mm, disks inside)
     EXPECT_LT(overlap, 1e-6) << s["plan"];
     EXPECT_NE(s["plan"].find("nose:"), std::string::npos) << s["plan"];
     EXPECT_NE(s["plan"].find("upper_lip:"), std::string::npos) << s["plan"];
+    EXPECT_NE(s["plan"].find("custom:"), std::string::npos) << s["plan"];
     EXPECT_EQ(s["plan"].find("forehead"), std::string::npos) << s["plan"];
   }
   ASSERT_TRUE(tap(state, "animate_tool")) << readFile(state);

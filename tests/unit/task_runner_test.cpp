@@ -10,7 +10,9 @@
 #include <thread>
 
 #include "gui/clean_tool.hpp"
+#include "gui/custom_region.hpp"
 #include "gui/plan_step.hpp"
+#include "render/region_colours.hpp"
 
 using namespace skinlaser;
 using namespace skinlaser::app;
@@ -91,6 +93,24 @@ TEST(CleanTool, LassoDeletesOrKeepsThroughTheShownPointsAndUndoes) {
   EXPECT_EQ(tool.keptCount(), 6u);
   EXPECT_EQ(tool.edits(), 0u);
   EXPECT_EQ(tool.historySize(), 1u);
+}
+
+TEST(CustomRegion, ItsPointsLeaveTheirFaceRegionAndTheRestKeepTheirs) {
+  const std::vector<FaceRegion> labels = {FaceRegion::Nose, FaceRegion::None, FaceRegion::LeftCheek,
+                                          FaceRegion::Forehead};
+  const std::vector<std::uint8_t> custom = {1, 1, 0, 0};
+  EXPECT_EQ(
+      app::withCustomRegion(labels, custom),
+      (std::vector<FaceRegion>{FaceRegion::Custom, FaceRegion::Custom, FaceRegion::LeftCheek, FaceRegion::Forehead}));
+  EXPECT_EQ(app::withCustomRegion(labels, {}), labels);  // no custom region
+  app::CustomRegionTool tool;
+  tool.reset(4);
+  EXPECT_EQ(tool.count(), 0u);
+  EXPECT_FALSE(tool.armed());
+  tool.arm(true);
+  EXPECT_TRUE(tool.armed());
+  for (FaceRegion r : kFaceRegions) EXPECT_NE(render::regionColour(FaceRegion::Custom), render::regionColour(r));
+  EXPECT_NE(render::regionColour(FaceRegion::Custom), render::regionColour(FaceRegion::None));
 }
 
 TEST(PlanSettings, FluenceIsDerivedAndAnAbsurdSetIsRefusedWithTheReason) {

@@ -31,8 +31,10 @@ enum class FaceRegion : std::uint8_t {
   Forehead = 5,
   Nose = 6,
   UpperLip = 7,
-  Custom = 8,  ///< drawn by the operator (customRegionMask) or a whole cloud; never produced by segmentFace
+  Custom = 8,  ///< drawn by the operator (selectInPolygon) or a whole cloud; never produced by segmentFace
 };
+/// Labels a point can carry: None, the seven regions and Custom (arrays indexed by FaceRegion value).
+inline constexpr std::size_t kRegionLabelCount = 9;
 inline constexpr std::array<FaceRegion, 7> kFaceRegions = {
     FaceRegion::LeftCheek, FaceRegion::LeftJaw, FaceRegion::RightCheek, FaceRegion::RightJaw,
     FaceRegion::Forehead,  FaceRegion::Nose,    FaceRegion::UpperLip};
