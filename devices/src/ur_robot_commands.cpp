@@ -69,7 +69,7 @@ Expected<void> UrRobot::requireReady(const char* what) {
   }
   if (!s.controlProgramRunning()) {
     // Why it stopped, when the controller said so (e.g. its RTDE watchdog) since the last command.
-    const std::string reason = protectiveStopReason();
+    const std::string reason = controllerReason();
     return makeError(ErrorCode::DeviceFault,
                      std::string(what) + ": the control program is not running (runtime state " +
                          toString(s.runtimeState) + ")" + (reason.empty() ? "" : ": " + reason));
@@ -77,7 +77,7 @@ Expected<void> UrRobot::requireReady(const char* what) {
   return {};
 }
 
-std::string UrRobot::protectiveStopReason() {
+std::string UrRobot::controllerReason() {
   std::chrono::steady_clock::time_point since;
   {
     std::lock_guard write(m_writeMutex);
@@ -116,7 +116,7 @@ Expected<void> UrRobot::waitFor(std::int32_t seq, Wait wait, std::chrono::millis
     if (wait == Wait::Ack && taken) return {};
     if (wait == Wait::Done && reached(s->doneSequence, seq)) return {};
     if (s->protectiveStop()) {
-      const std::string reason = protectiveStopReason();
+      const std::string reason = controllerReason();
       return makeError(ErrorCode::DeviceFault,
                        std::string(what) + ": protective stop" + (reason.empty() ? "" : " (" + reason + ")"));
     }
@@ -124,7 +124,7 @@ Expected<void> UrRobot::waitFor(std::int32_t seq, Wait wait, std::chrono::millis
       return makeError(ErrorCode::DeviceFault, std::string(what) + ": safety mode " + ur::toString(s->safetyMode));
     }
     if (!s->controlProgramRunning()) {
-      const std::string reason = protectiveStopReason();
+      const std::string reason = controllerReason();
       return makeError(ErrorCode::DeviceFault, std::string(what) + ": the control program stopped (runtime state " +
                                                    toString(s->runtimeState) + ")" +
                                                    (reason.empty() ? "" : ": " + reason));

@@ -168,7 +168,7 @@ class UrRobot : public RobotIo {
   Expected<void> sendLocked();
   /// The controller's own words for a protective stop or a stopped program since the latest command (its error-code
   /// message on the primary interface), e.g. "movel: joint 4 speed ... above the limit"; empty if none came.
-  std::string protectiveStopReason();
+  std::string controllerReason();
   Expected<void> requireReady(const char* what);
   Expected<void> setDigitalOut(ur::ControlCommand id, int n, bool value, const char* what);
   void keepaliveLoop();
