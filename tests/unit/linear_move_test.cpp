@@ -180,6 +180,39 @@ TEST(TreatmentMotion, AHopReplacesALineThroughASingularity) {
   EXPECT_EQ(motion->steps[4].shot, std::optional<std::size_t>(1));
 }
 
+TEST(TreatmentMotion, NearTheEdgeOfTheReachTheApproachComesCloser) {
+  // A shot near full stretch with the tool pointing back towards the base: 50 mm out along the normal is
+  // out of the arm's reach, 10 mm is not. Found by a search over elbow and wrist angles.
+  auto out = [](const PlannedShot& s, double d) {
+    return makePose(s.pose.T_B_E.linear(), s.pose.T_B_E.translation() + d * s.normal);
+  };
+  std::optional<PlannedShot> edge;
+  for (double elbow = 0.7; elbow > 0.1 && !edge; elbow -= 0.05) {
+    for (double wrist = -3.1; wrist < 3.1 && !edge; wrist += 0.1) {
+      const PlannedShot s = shotAt({0.0, -0.6, elbow, wrist, -1.5708, 0.0});
+      if (!closestIkSolution(out(s, 0.05), *s.joints) && closestIkSolution(out(s, 0.01), *s.joints) &&
+          singularityMeasure(*s.joints).wrist > 0.3) {
+        edge = s;
+      }
+    }
+  }
+  ASSERT_TRUE(edge) << "no shot pose at the edge of the reach found";
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "forehead";
+  r.shots = {*edge};
+  plan.regions.push_back(r);
+  auto motion = planTreatmentMotion(plan, kStart);
+  ASSERT_TRUE(motion) << motion.error().message;
+  ASSERT_EQ(motion->steps.size(), 4u);  // approach, the shot, retract, return
+  // The approach and the retract stop short of 50 mm: at half or a fifth of it.
+  const double approach = (forwardKinematics(motion->steps[0].q).translation() - edge->position).dot(edge->normal);
+  const double retract = (forwardKinematics(motion->steps[2].q).translation() - edge->position).dot(edge->normal);
+  for (const double d : {approach, retract}) {
+    EXPECT_TRUE(std::abs(d - 0.025) < 1e-6 || std::abs(d - 0.01) < 1e-6) << d;
+  }
+}
+
 TEST(TreatmentMotion, APlanWithoutReachableShotsIsRefused) {
   ShotPlan plan;
   RegionPlan r;
