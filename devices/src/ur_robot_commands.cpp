@@ -87,8 +87,9 @@ std::string UrRobot::controllerReason() {
     const auto* e = std::get_if<ur::ErrorCodeMessage>(&m.message.body);
     return e && e->reportLevel >= 3 && !e->text.empty();
   };
-  // The error-code message follows the safety-mode change within a controller cycle or two.
-  const auto m = m_primary->findMessage(isViolation, since, 300ms);
+  // The error-code message follows the safety-mode change within a controller cycle or two; a loaded host
+  // can hold the primary stream back longer, and the robot stands already, so there is time to wait.
+  const auto m = m_primary->findMessage(isViolation, since, 1s);
   return m ? std::get<ur::ErrorCodeMessage>(m->message.body).text : std::string();
 }
 
