@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
-#include <unordered_map>
+
+#include "spacing_grid.hpp"
 
 namespace skinlaser::detail {
 
@@ -13,42 +14,16 @@ LatticeSite siteAt(const RegionFrame& frame, const RegionRaster& raster, double 
   return {s, t, frame.toWorld(s, t, raster.height(s, t))};
 }
 
-/// Sites kept so far, hashed on a grid of one step in (s, t) (projected distances never exceed 3D ones).
-class KeptSites {
- public:
-  explicit KeptSites(double step) : m_step(step) {}
-  bool clear(const Eigen::Vector3d& x, double s, double t) const {
-    const auto i0 = cellOf(s), j0 = cellOf(t);
-    for (std::int64_t i = i0 - 1; i <= i0 + 1; ++i) {
-      for (std::int64_t j = j0 - 1; j <= j0 + 1; ++j) {
-        const auto it = m_cells.find(key(i, j));
-        if (it == m_cells.end()) continue;
-        for (const Eigen::Vector3d& p : it->second) {
-          if ((p - x).squaredNorm() < m_step * m_step) return false;
-        }
-      }
-    }
-    return true;
-  }
-  void insert(const LatticeSite& site) { m_cells[key(cellOf(site.s), cellOf(site.t))].push_back(site.x); }
-
- private:
-  std::int64_t cellOf(double v) const { return static_cast<std::int64_t>(std::floor(v / m_step)); }
-  static std::int64_t key(std::int64_t i, std::int64_t j) { return (i << 32) ^ (j & 0xffffffff); }
-  double m_step;
-  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> m_cells;
-};
-
 /// The sites of one walk around a closed contour from index `start`, kept clear of `kept` (and of each
 /// other).
 std::vector<LatticeSite> walk(const RegionFrame& frame, const RegionRaster& raster,
-                              const std::vector<LatticeSite>& contour, std::size_t start, const KeptSites& kept,
+                              const std::vector<LatticeSite>& contour, std::size_t start, const SpacingGrid& kept,
                               const std::function<bool(const LatticeSite&)>& accept, double step) {
   std::vector<LatticeSite> out;
   auto clear = [&](const LatticeSite& q) {
     const double d2 = step * step;
     auto far = [&](const LatticeSite& k) { return (k.x - q.x).squaredNorm() >= d2; };
-    return kept.clear(q.x, q.s, q.t) && std::all_of(out.begin(), out.end(), far);
+    return !kept.anyWithin(q.x, step) && std::all_of(out.begin(), out.end(), far);
   };
   auto take = [&](const LatticeSite& site) {
     if (!clear(site) || !accept(site)) return false;
@@ -113,11 +88,11 @@ std::vector<std::vector<LatticeSite>> rimChain(const RegionFrame& frame, const R
   std::vector<std::vector<LatticeSite>> chains;
   if (raster.cols() < 3 || raster.rows() < 3 || fits.size() != raster.cellCount()) return chains;
   const double step = params.step;
-  KeptSites kept(step);
+  SpacingGrid kept(step);
   auto keep = [&](std::vector<LatticeSite> chain) {
     for (const LatticeSite& s : chain) {
       clearAround(frame, raster, fits, s.x, step);
-      kept.insert(s);
+      kept.insert(s.x);
     }
     chains.push_back(std::move(chain));
   };

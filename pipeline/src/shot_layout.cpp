@@ -13,6 +13,7 @@
 #include "pipeline/surface_distance.hpp"
 #include "region_raster.hpp"
 #include "rim_chain.hpp"
+#include "spacing_grid.hpp"
 #include "surface_lattice.hpp"
 
 namespace skinlaser {
@@ -22,6 +23,7 @@ namespace {
 using detail::LatticeSite;
 using detail::RegionFrame;
 using detail::RegionRaster;
+using detail::SpacingGrid;
 
 /// The region's plane: through its centroid, normal to its mean normal (the view along which the region is
 /// most nearly a height field; a least-squares plane tilts away from it on regions that wrap around the
@@ -162,38 +164,6 @@ std::optional<Eigen::Vector3d> shotNormal(const PointIndex& index, const std::ve
   return mean.normalized();
 }
 
-/// Shot positions hashed on a 3D grid of one step, to find quickly whether a site keeps clear of them.
-class SpacingGrid {
- public:
-  /// Queries reach at most `reach`; the cells are twice that, so a query looks at no more than 8 of them.
-  explicit SpacingGrid(double reach) : m_cell(2 * reach) {}
-  void insert(const Eigen::Vector3d& x) { m_cells[key(cellOf(x.x()), cellOf(x.y()), cellOf(x.z()))].push_back(x); }
-  /// Some stored position is nearer than d (d <= reach).
-  bool anyWithin(const Eigen::Vector3d& x, double d) const {
-    if (m_cells.empty()) return false;
-    for (std::int64_t i = cellOf(x.x() - d); i <= cellOf(x.x() + d); ++i) {
-      for (std::int64_t j = cellOf(x.y() - d); j <= cellOf(x.y() + d); ++j) {
-        for (std::int64_t k = cellOf(x.z() - d); k <= cellOf(x.z() + d); ++k) {
-          const auto it = m_cells.find(key(i, j, k));
-          if (it == m_cells.end()) continue;
-          for (const Eigen::Vector3d& p : it->second) {
-            if ((p - x).squaredNorm() < d * d) return true;
-          }
-        }
-      }
-    }
-    return false;
-  }
-
- private:
-  std::int64_t cellOf(double v) const { return static_cast<std::int64_t>(std::floor(v / m_cell)); }
-  static std::int64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
-    return ((i & 0x1fffff) << 42) | ((j & 0x1fffff) << 21) | (k & 0x1fffff);
-  }
-  double m_cell;
-  std::unordered_map<std::int64_t, std::vector<Eigen::Vector3d>> m_cells;
-};
-
 /// Per raster cell: a shot at the surface point over the cell's centre would be accepted (its disk lies on
 /// the region, or with disksInside off its centre does, and it keeps one step from every placed shot).
 std::vector<std::uint8_t> acceptanceMap(const RegionFrame& frame, const RegionRaster& raster,
@@ -210,6 +180,15 @@ std::vector<std::uint8_t> acceptanceMap(const RegionFrame& frame, const RegionRa
   }
   for (const LayoutShot& p : placed) detail::clearAround(frame, raster, ok, p.position, step);
   return ok;
+}
+
+/// A site may be shot: a step clear of the shots placed before, and its disk on the region (with
+/// disksInside off: its centre).
+bool siteAccepted(const RegionFrame& frame, const RegionRaster& raster, const SpacingGrid& placed,
+                  const LatticeSite& site, double step, double r, const DiskPattern& disk, bool disksInside) {
+  if (placed.anyWithin(site.x, step)) return false;
+  if (!disksInside) return raster.onRegion(site.s, site.t);
+  return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r, disk);
 }
 
 struct Candidate {
@@ -392,9 +371,7 @@ Candidate searchLattice(const PreparedRegion& region, const std::vector<std::uin
   const double pitch = hex ? std::sqrt(3.0) / 2 * step : step;
   const double r = 0.5 * spot;
   auto accepted = [&](const LatticeSite& site) {
-    if (placed.anyWithin(site.x, step)) return false;
-    if (!params.disksInside) return raster.onRegion(site.s, site.t);
-    return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r, disk);
+    return siteAccepted(frame, raster, placed, site, step, r, disk, params.disksInside);
   };
   auto grow = [&](double phaseS, double phaseT) {
     detail::LatticeParams lp;
@@ -605,17 +582,16 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   // lip).
   std::vector<std::vector<LatticeSite>> rim;
   std::size_t rimSites = 0;
-  std::vector<std::uint8_t> rimFits = prepared.fits;
-  SpacingGrid rimPlaced = placed;
+  std::vector<std::uint8_t> rimFits;  // the acceptance map and placed shots with the rim's sites (when tried)
+  SpacingGrid rimPlaced(step);
   if (params.pattern == ShotPattern::Hex && params.rimChain) {
     auto accept = [&](const LatticeSite& site) {
-      if (placed.anyWithin(site.x, step)) return false;
-      if (!params.disksInside) return raster.onRegion(site.s, site.t);
-      return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), 0.5 * spot,
-                          disk);
+      return siteAccepted(frame, raster, placed, site, step, 0.5 * spot, disk, params.disksInside);
     };
     detail::RimChainParams rp;
     rp.step = step;
+    rimFits = prepared.fits;
+    rimPlaced = placed;
     rim = detail::rimChain(frame, raster, rimFits, accept, rp);
     for (const std::vector<LatticeSite>& chain : rim) {
       for (const LatticeSite& site : chain) rimPlaced.insert(site.x);
