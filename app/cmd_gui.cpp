@@ -93,6 +93,7 @@ std::optional<std::string> runGui(const GuiOptions& o) {
   for (int frame = 0; !(*window)->shouldClose() && !s_quit.load(); ++frame) {
     // Idle, the console waits for input up to a frame's time (30 Hz); the benchmark never waits.
     (*window)->pollEvents(bench ? 0.0 : 1.0 / 30.0);
+    const auto workStart = std::chrono::steady_clock::now();
     if (bench) console.turnView(static_cast<float>(std::numbers::pi / 180.0), 0.0f);
     (*window)->beginFrame(background);
     console.frame(**window);
@@ -107,6 +108,7 @@ std::optional<std::string> runGui(const GuiOptions& o) {
     }
     (*window)->swap();
     const auto now = std::chrono::steady_clock::now();
+    console.reportFrameSeconds(std::chrono::duration<double>(now - workStart).count());
     if (bench && frame >= kBenchWarmUp)
       frameSeconds.push_back(std::chrono::duration<double>(now - previousSwap).count());
     previousSwap = now;

@@ -23,6 +23,7 @@ add_library(skinlaser_pipeline
   src/assets.cpp
   src/point_index.cpp
   src/coverage.cpp
+  src/safety_zone.cpp
   src/tool_pose.cpp
   src/face_regions.cpp
   src/reconstruction.cpp

@@ -182,6 +182,9 @@ laser_add_test(cell_layout_test
 laser_add_test(coverage_test
   SOURCES unit/coverage_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
+laser_add_test(safety_zone_test
+  SOURCES unit/safety_zone_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(tool_pose_test
   SOURCES unit/tool_pose_test.cpp
   LIBS skinlaser::pipeline LABELS unit)

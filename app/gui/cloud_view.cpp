@@ -36,10 +36,10 @@ Expected<void> CloudView::setCloud(const Cloud& cloud, const Eigen::Matrix4f& mo
   }
   m_lo = lo;
   m_hi = hi;
-  // Mean spacing of points spread over the box's largest face: enough to size the splats.
-  const Eigen::Vector3f e = (hi - lo).cwiseMax(1e-4f);
-  const float area = std::max({e.x() * e.y(), e.y() * e.z(), e.x() * e.z()});
-  m_spacing = std::sqrt(area / static_cast<float>(n));
+  m_spacing = m_drawable->pointSpacing();
+  if (!(m_spacing > 0.0f)) {  // all points at one place: size the splats by the box
+    m_spacing = std::max((hi - lo).maxCoeff(), 1e-4f) / 100.0f;
+  }
   if (refitView) refit();
   return {};
 }
@@ -59,6 +59,18 @@ Expected<void> CloudView::setOverlay(const TriangleMesh& mesh) {
   drawable->setModelMatrix(m_model);
   m_overlay = std::move(*drawable);
   return {};
+}
+
+void CloudView::reportFrameSeconds(double seconds) {
+  if (m_stillFrames >= kFramesToSettle || !(seconds > 0.0) || !m_drawable) return;
+  // Fewer points when the moving frames are slower than the target, more (up to all) when well within it.
+  const double count = static_cast<double>(m_drawable->pointCount());
+  if (seconds > kMovingFrameSeconds) {
+    m_movingBudget *= std::max(0.7, kMovingFrameSeconds / seconds);
+  } else if (seconds < 0.75 * kMovingFrameSeconds) {
+    m_movingBudget *= 1.1;
+  }
+  m_movingBudget = std::clamp(m_movingBudget, std::min(kMinMovingPoints, count), std::max(count, kMinMovingPoints));
 }
 
 ScreenView CloudView::screenView() const {
@@ -98,12 +110,17 @@ Expected<void> CloudView::frame(render::Window& window, float left, float top, f
   render::PointStyle style;
   const float pixelsPerUnit = 0.5f * projection(1, 1) * height / m_camera.distance();
   style.pointSizePx = std::clamp(2.5f * m_spacing * pixelsPerUnit, 1.0f, 16.0f);
-  // While the view moves (and a few frames after), a subsample keeps the frame rate up; at rest, every point.
+  // While the view moves (and a few frames after), a subsample of the points that face the eye keeps the frame
+  // rate up; at rest, every point (a floating point of noise with a stray normal among them).
   const bool moved = !view.view.isApprox(m_lastView, 1e-7f) || !projection.isApprox(m_lastProjection, 1e-7f);
   m_lastView = view.view;
   m_lastProjection = projection;
   m_stillFrames = moved ? 0 : m_stillFrames + 1;
-  if (m_stillFrames < kFramesToSettle) style.maxPoints = kMovingPointBudget;
+  if (m_stillFrames < kFramesToSettle) {
+    style.maxPoints = static_cast<std::size_t>(m_movingBudget);
+    style.cullBackFacing = true;
+  }
+  if (m_stillFrames < kFramesToSettle) m_lastMovingDrawn = m_drawable->pointsDrawn(style);
   if (auto drawn = m_drawable->draw(view, style); !drawn) return drawn;
   if (!m_overlay) return {};
   render::MeshStyle overlayStyle;

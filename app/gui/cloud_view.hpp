@@ -33,6 +33,11 @@ class CloudView {
   void zoomBy(float factor) { m_camera.zoom(factor); }
   void refit();
   const render::OrbitCamera& camera() const { return m_camera; }
+  /// The time the last frame took to compute and draw (not waiting for input): adapts how many points a
+  /// moving view draws.
+  void reportFrameSeconds(double seconds);
+  /// Points of the level of detail in the last moving frame (before those facing away are left out).
+  std::size_t lastMovingPointsDrawn() const { return m_lastMovingDrawn; }
   /// Whether one finger / the left button turns the view (off while the lasso draws with it).
   void setLeftDragOrbits(bool on) { m_leftDragOrbits = on; }
   /// The last frame's view of the cloud's points (their own frame -> the view rectangle's pixels), for
@@ -49,10 +54,15 @@ class CloudView {
   Eigen::Matrix4f m_model = Eigen::Matrix4f::Identity();
   int m_width = 1, m_height = 1;
   bool m_leftDragOrbits = true;
-  /// Points drawn while the view moves (render::PointStyle::maxPoints), and the still frames after which
-  /// all are drawn again.
-  static constexpr std::size_t kMovingPointBudget = 40000;
+  /// While the view moves, at most m_movingBudget points are drawn (render::PointStyle::maxPoints), the
+  /// ones facing the eye: the budget follows the measured frame time so that a moving frame takes about
+  /// kMovingFrameSeconds (30 fps), never below kMinMovingPoints and up to every point on a fast GPU. After
+  /// kFramesToSettle still frames all points are drawn again.
+  static constexpr double kMovingFrameSeconds = 1.0 / 30.0;
+  static constexpr double kMinMovingPoints = 8000.0;
   static constexpr int kFramesToSettle = 3;
+  double m_movingBudget = 40000.0;
+  std::size_t m_lastMovingDrawn = 0;
   Eigen::Matrix4f m_lastView = Eigen::Matrix4f::Zero(), m_lastProjection = Eigen::Matrix4f::Zero();
   int m_stillFrames = 0;
 };

@@ -201,6 +201,19 @@ void Console::checkPlanStillValid() {
   }
 }
 
+namespace {
+
+/// The plan's shot `index`, counted over all regions in plan order (null past the end).
+const PlannedShot* shotAt(const ShotPlan& plan, std::size_t index) {
+  for (const RegionPlan& r : plan.regions) {
+    if (index < r.shots.size()) return &r.shots[index];
+    index -= r.shots.size();
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 void Console::updateOverlay() {
   std::size_t visited = 0;
   if (m_dryRun && m_status.name == "dry_run") visited = m_dryRun->visited.load();
@@ -222,6 +235,18 @@ void Console::updateOverlay() {
   TriangleMesh mesh;
   if (m_planStep.plan() && m_planStep.showShots && (m_step == ConsoleStep::Plan || m_step == ConsoleStep::Treat)) {
     mesh = render::planPreviewMesh(*m_planStep.plan(), m_planStep.plannedLaser().spotDiameter, visited, tool);
+  }
+  m_toolZone.reset();
+  if (tool && !mesh.triangles.empty()) {
+    if (const PlannedShot* shot = shotAt(*m_planStep.plan(), *tool)) {
+      ToolZone z;
+      z.shot = *tool;
+      z.rays = castTofRays(shot->pose.T_B_E, m_params.config.endEffector.tof, m_shown.points);
+      const std::array<double, 3> readings = {z.rays[0].reading, z.rays[1].reading, z.rays[2].reading};
+      z.zone = classifyZone(readings, m_params.config.safety);
+      render::appendTofRays(mesh, z.rays, m_params.config.safety);
+      m_toolZone = z;
+    }
   }
   if (auto ok = m_view.setOverlay(mesh); !ok) {
     m_message = "3D view: " + ok.error().message;
@@ -354,6 +379,12 @@ void Console::frame(render::Window& window) {
   const float viewLeft = kSidebarWidth, viewTop = 0.0f;
   const float viewWidth = std::max(1.0f, width - kSidebarWidth), viewHeight = std::max(1.0f, height - kStatusHeight);
 
+  // The sidebar and the status bar are opaque: filled here, their ImGui windows drawn without a background.
+  const ImVec4 panel = ImGui::GetStyleColorVec4(ImGuiCol_WindowBg);
+  const Eigen::Vector3f panelColour(panel.x, panel.y, panel.z);
+  window.fillRect(0, 0, static_cast<int>(kSidebarWidth), static_cast<int>(height - kStatusHeight), panelColour);
+  window.fillRect(0, static_cast<int>(height - kStatusHeight), static_cast<int>(width), static_cast<int>(kStatusHeight),
+                  panelColour);
   drawSidebar(kSidebarWidth, height - kStatusHeight);
   m_controls["view"] = {static_cast<int>(viewLeft), static_cast<int>(viewTop), static_cast<int>(viewWidth),
                         static_cast<int>(viewHeight)};
@@ -409,6 +440,7 @@ void Console::frame(render::Window& window) {
 void Console::drawSidebar(float width, float height) {
   ImGui::SetNextWindowPos(ImVec2(0, 0));
   ImGui::SetNextWindowSize(ImVec2(width, height));
+  ImGui::SetNextWindowBgAlpha(0.0f);  // filled by frame()
   ImGui::Begin("Steps", nullptr,
                ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                    ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoSavedSettings);
@@ -493,6 +525,22 @@ void Console::drawPlanFigures(float left, float top) {
                    ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoInputs);
   m_planStep.drawFigures();
+  if (m_toolZone) {
+    // As the tool's three distance sensors would read at the shot drawn (mm), and the zone that gives.
+    ImGui::Separator();
+    const auto mm = [](double d) {
+      if (std::isnan(d)) return std::string("?");
+      if (std::isinf(d)) return std::string("-");
+      return std::to_string(static_cast<int>(std::lround(d * 1e3)));
+    };
+    const std::array<TofRay, 3>& r = m_toolZone->rays;
+    const Rgb c = render::zoneColour(m_toolZone->zone);
+    ImGui::Text("Tool at shot %zu:", m_toolZone->shot + 1);
+    ImGui::SameLine();
+    ImGui::TextColored(ImVec4(c[0] / 255.0f, c[1] / 255.0f, c[2] / 255.0f, 1.0f), "%s zone",
+                       toString(m_toolZone->zone));
+    ImGui::Text("TOF %s / %s / %s mm", mm(r[0].reading).c_str(), mm(r[1].reading).c_str(), mm(r[2].reading).c_str());
+  }
   ImGui::End();
 }
 
@@ -657,33 +705,34 @@ void Console::drawTreatPanel() {
 }
 
 void Console::drawViewButtons(float left, float top, float width) {
+  // Two columns along the view's right edge, clear of the plan's figures (top left) and of START / STOP
+  // (bottom right).
   constexpr float kSize = 96.0f;
-  ImGui::SetNextWindowPos(ImVec2(left + width - (kSize + 12.0f) * 3 - 24.0f, top + 12.0f));
-  ImGui::SetNextWindowBgAlpha(0.35f);
+  const float windowWidth = 2.0f * kSize + ImGui::GetStyle().ItemSpacing.x + 2.0f * ImGui::GetStyle().WindowPadding.x;
+  ImGui::SetNextWindowPos(ImVec2(left + width - windowWidth, top));
   ImGui::Begin("View", nullptr,
                ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
-                   ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings);
+                   ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoBackground);  // the buttons alone: less to blend over the 3D view
   const ImVec2 b(kSize, 64.0f);
   const float step = 15.0f * kPi / 180.0f;
   if (ImGui::Button("+", b)) m_view.zoomBy(1.25f);
   ImGui::SameLine();
+  if (ImGui::Button("-", b)) m_view.zoomBy(0.8f);
   if (ImGui::Button("Up", b)) m_view.orbitBy(0.0f, step);
   ImGui::SameLine();
-  if (ImGui::Button("-", b)) m_view.zoomBy(0.8f);
+  if (ImGui::Button("Down", b)) m_view.orbitBy(0.0f, -step);
   if (ImGui::Button("Left", b)) m_view.orbitBy(-step, 0.0f);
   ImGui::SameLine();
-  if (ImGui::Button("Fit", b)) m_view.refit();
-  ImGui::SameLine();
   if (ImGui::Button("Right", b)) m_view.orbitBy(step, 0.0f);
-  ImGui::Dummy(b);
-  ImGui::SameLine();
-  if (ImGui::Button("Down", b)) m_view.orbitBy(0.0f, -step);
+  if (ImGui::Button("Fit", b)) m_view.refit();
   ImGui::End();
 }
 
 void Console::drawStatusBar(float top, float width, float height) {
   ImGui::SetNextWindowPos(ImVec2(0, top));
   ImGui::SetNextWindowSize(ImVec2(width, height));
+  ImGui::SetNextWindowBgAlpha(0.0f);  // filled by frame()
   ImGui::Begin("Status", nullptr,
                ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings);
@@ -705,7 +754,12 @@ void Console::drawStatusBar(float top, float width, float height) {
 }
 
 std::string Console::describeView() const {
-  return m_view.empty() ? std::string("no cloud") : std::to_string(m_shown.size()) + " points";
+  if (m_view.empty()) return "no cloud";
+  std::string text = std::to_string(m_shown.size()) + " points";
+  if (m_view.lastMovingPointsDrawn() > 0) {
+    text += " (" + std::to_string(m_view.lastMovingPointsDrawn()) + " of them while moving, those facing the eye)";
+  }
+  return text;
 }
 
 std::string Console::describeState() const {
@@ -751,6 +805,11 @@ std::string Console::describeState() const {
     s << "\n";
   } else {
     s << "plan none " << m_planStep.noPlanReason() << "\n";
+  }
+  if (m_toolZone) {
+    s << "tool shot " << m_toolZone->shot << " zone " << toString(m_toolZone->zone) << " tof_mm";
+    for (const TofRay& r : m_toolZone->rays) s << " " << (std::isfinite(r.reading) ? r.reading * 1e3 : -1.0);
+    s << "\n";
   }
   if (m_dryRun) s << "dry_run visited " << m_dryRun->visited.load() << " of " << m_dryRun->total.load() << "\n";
   for (const auto& [name, r] : m_controls) {

@@ -18,6 +18,7 @@
 #include "gui/plan_step.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/face_regions.hpp"
+#include "pipeline/safety_zone.hpp"
 #include "render/window.hpp"
 #include "worker/dry_run_task.hpp"
 #include "worker/task_runner.hpp"
@@ -60,6 +61,8 @@ class Console {
   void stop();
   /// Turns the 3D view (radians), as the on-screen buttons do (the frame-rate benchmark).
   void turnView(float yaw, float pitch) { m_view.orbitBy(yaw, pitch); }
+  /// The last frame's compute and draw time (without the wait for input), for the 3D view's level of detail.
+  void reportFrameSeconds(double seconds) { m_view.reportFrameSeconds(seconds); }
   /// What the 3D view shows, e.g. "300127 points".
   std::string describeView() const;
   /// One line per fact the console shows (for the log and the GUI test): step, task, cloud, regions, and
@@ -121,6 +124,14 @@ class Console {
   bool m_overlayDirty = false;
   std::size_t m_overlayVisited = 0;
   std::optional<std::size_t> m_overlayTool;
+  /// Where the tool is drawn (a shot, counted over the plan): its TOF rays cast on the shown points and
+  /// the zone their readings give, as the sensors would see it there.
+  struct ToolZone {
+    std::size_t shot = 0;
+    std::array<TofRay, 3> rays;
+    SafetyZone zone = SafetyZone::Danger;
+  };
+  std::optional<ToolZone> m_toolZone;
   std::string m_message;  ///< the last error or notice for the status bar
   bool m_messageIsError = false;
   std::map<std::string, std::array<int, 4>> m_controls;  ///< name -> x, y, width, height (px)

@@ -100,6 +100,53 @@ void appendToolCone(TriangleMesh& mesh, const Eigen::Vector3f& tip, const Eigen:
   }
 }
 
+Rgb zoneColour(SafetyZone zone) {
+  switch (zone) {
+    case SafetyZone::Free:
+      return {80, 200, 120};
+    case SafetyZone::Near:
+      return {240, 190, 60};
+    case SafetyZone::Operation:
+      return {70, 150, 255};
+    case SafetyZone::Danger:
+      return {240, 50, 50};
+  }
+  return {240, 50, 50};
+}
+
+void appendTofRays(TriangleMesh& mesh, std::span<const TofRay> rays, const SafetyConfig& safety, float freeLength,
+                   float radius, int sides) {
+  sides = std::max(3, sides);
+  for (const TofRay& ray : rays) {
+    const Eigen::Vector3f from = ray.origin.cast<float>();
+    const Eigen::Vector3f a = unitOr(ray.direction.cast<float>(), Eigen::Vector3f::UnitZ());
+    if (!from.allFinite()) continue;
+    const double reading = ray.reading;
+    float length = freeLength;
+    if (std::isnan(reading)) {
+      length = 0.02f;
+    } else if (std::isfinite(reading)) {
+      length = static_cast<float>(reading);
+    }
+    const Rgb colour = zoneColour(classifyZone(std::span<const double>(&reading, 1), safety));
+    Eigen::Vector3f u, v;
+    tangents(a, u, v);
+    const std::uint32_t first = static_cast<std::uint32_t>(mesh.vertices.size());
+    for (int k = 0; k < sides; ++k) {
+      const float t = kTwoPi * static_cast<float>(k) / static_cast<float>(sides);
+      const Eigen::Vector3f radial = std::cos(t) * u + std::sin(t) * v;
+      addVertex(mesh, from + radius * radial, radial, colour);
+      addVertex(mesh, from + length * a + radius * radial, radial, colour);
+    }
+    for (int k = 0; k < sides; ++k) {
+      const std::uint32_t p = first + 2 * static_cast<std::uint32_t>(k);
+      const std::uint32_t q = first + 2 * static_cast<std::uint32_t>((k + 1) % sides);
+      mesh.triangles.push_back({p, q, q + 1});
+      mesh.triangles.push_back({p, q + 1, p + 1});
+    }
+  }
+}
+
 TriangleMesh planPreviewMesh(const ShotPlan& plan, double spotDiameter, std::size_t visited,
                              std::optional<std::size_t> toolAt, float lift) {
   TriangleMesh mesh;

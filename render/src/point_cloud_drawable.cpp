@@ -1,6 +1,9 @@
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
+#include <utility>
 #include <vector>
 
 #include "gl_util.hpp"
@@ -23,6 +26,7 @@ uniform int uLit;
 uniform float uAmbient;
 uniform int uUseDefaultColor;
 uniform vec3 uDefaultColor;
+uniform int uCullBack;
 out vec3 vColor;
 out float vSize;
 void main() {
@@ -33,6 +37,13 @@ void main() {
   vSize = max(size, 1.0);
   gl_PointSize = vSize;
   vec3 n = uNormalMatrix * aNormal;
+  if (uCullBack != 0 && dot(n, eye.xyz) > 0.0) {
+    gl_Position = vec4(0.0, 0.0, 2.0, 1.0);  // beyond the far plane: clipped before it is set up
+    vColor = vec3(0.0);
+    vSize = 1.0;
+    gl_PointSize = 1.0;
+    return;
+  }
   float shade = 1.0;
   if (uLit != 0 && dot(n, n) > 1e-12) {
     shade = uAmbient + (1.0 - uAmbient) * abs(dot(normalize(n), normalize(-eye.xyz)));
@@ -55,19 +66,76 @@ void main() {
 }
 )";
 
-constexpr int kLevels = 4;  // subsamples of 1/2, 1/4, 1/8, 1/16
+constexpr int kLevels = 5;  // subsamples of 1/2 ... 1/32
 
-/// Vertex indices ordered so that each prefix of n / 2^l (l <= kLevels) holds every 2^l-th vertex: those
-/// divisible by 16 first, then the other multiples of 8, of 4, of 2, then the odd ones.
-std::vector<std::uint32_t> subsamplingOrder(std::size_t n) {
+/// Spreads the low 21 bits of v to every third bit (for a 63-bit Morton code).
+std::uint64_t spreadBits(std::uint64_t v) {
+  v &= 0x1fffffULL;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+/// The vertices along a Morton (z-order) curve through their bounding box: neighbours in space are mostly
+/// neighbours in this order, so every k-th vertex of it is an even subsample whatever order the cloud had
+/// (a mesh sampled triangle by triangle, a scan row by row).
+std::vector<std::uint32_t> mortonOrder(const std::vector<Eigen::Vector3f>& points) {
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  for (const Eigen::Vector3f& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const float extent = std::max((hi - lo).maxCoeff(), 1e-9f);
+  const float scale = float((1 << 21) - 1) / extent;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f q = (points[i] - lo) * scale;
+    keyed[i] = {spreadBits(std::uint64_t(q.x())) | spreadBits(std::uint64_t(q.y())) << 1 |
+                    spreadBits(std::uint64_t(q.z())) << 2,
+                static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order(points.size());
+  for (std::size_t i = 0; i < keyed.size(); ++i) order[i] = keyed[i].second;
+  return order;
+}
+
+/// The median distance between consecutive points along the curve: about the cloud's point spacing.
+float medianStep(const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint32_t>& curve) {
+  if (curve.size() < 2) return 0.0f;
+  std::vector<float> steps;
+  steps.reserve(curve.size() - 1);
+  for (std::size_t i = 1; i < curve.size(); ++i) steps.push_back((points[curve[i]] - points[curve[i - 1]]).norm());
+  auto middle = steps.begin() + std::ptrdiff_t(steps.size() / 2);
+  std::nth_element(steps.begin(), middle, steps.end());
+  return *middle;
+}
+
+/// Indices ordered so that each prefix of n / 2^l (l <= kLevels) holds every 2^l-th vertex along `curve`:
+/// positions divisible by 16 first, then the other multiples of 8, of 4, of 2, then the odd ones.
+std::vector<std::uint32_t> subsamplingOrder(const std::vector<std::uint32_t>& curve) {
+  const std::size_t n = curve.size();
   std::vector<std::uint32_t> order;
   order.reserve(n);
-  for (std::size_t i = 0; i < n; i += std::size_t{1} << kLevels) order.push_back(static_cast<std::uint32_t>(i));
+  for (std::size_t i = 0; i < n; i += std::size_t{1} << kLevels) order.push_back(curve[i]);
   for (int level = kLevels - 1; level >= 0; --level) {
     const std::size_t step = std::size_t{1} << level;
-    for (std::size_t i = step; i < n; i += 2 * step) order.push_back(static_cast<std::uint32_t>(i));
+    for (std::size_t i = step; i < n; i += 2 * step) order.push_back(curve[i]);
   }
   return order;
+}
+
+/// The level of detail's step: every k-th point (k a power of two, at most 2^kLevels) so that at most
+/// `maxPoints` of n are drawn (0: all).
+std::size_t lodStep(std::size_t n, std::size_t maxPoints) {
+  std::size_t k = 1;
+  if (maxPoints > 0) {
+    while (k < (std::size_t{1} << kLevels) && n / k > maxPoints) k *= 2;
+  }
+  return k;
 }
 
 struct PointVertex {
@@ -84,6 +152,7 @@ struct PointCloudDrawable::Impl {
   GLuint vbo = 0;
   GLuint ebo = 0;  ///< the vertices in subsampling order: every 2^L-th first (L = kLevels), then the rest
   GLsizei count = 0;
+  float spacing = 0.0f;
   bool hasColors = false;
   Eigen::Matrix4f model = Eigen::Matrix4f::Identity();
 
@@ -129,7 +198,12 @@ Expected<PointCloudDrawable> PointCloudDrawable::create(const Cloud& cloud) {
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(PointVertex, normal)));
   glEnableVertexAttribArray(2);
   glVertexAttribPointer(2, 3, GL_UNSIGNED_BYTE, GL_TRUE, stride, reinterpret_cast<void*>(offsetof(PointVertex, color)));
-  const std::vector<std::uint32_t> order = subsamplingOrder(vertices.size());
+  std::vector<Eigen::Vector3f> positions(vertices.size());
+  for (std::size_t i = 0; i < vertices.size(); ++i)
+    positions[i] = Eigen::Vector3f(vertices[i].position[0], vertices[i].position[1], vertices[i].position[2]);
+  const std::vector<std::uint32_t> curve = mortonOrder(positions);
+  impl->spacing = medianStep(positions, curve);
+  const std::vector<std::uint32_t> order = subsamplingOrder(curve);
   glGenBuffers(1, &impl->ebo);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, impl->ebo);  // kept in the vertex array's state
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(order.size() * sizeof(std::uint32_t)), order.data(), GL_STATIC_DRAW);
@@ -147,6 +221,16 @@ std::size_t PointCloudDrawable::pointCount() const {
   return std::size_t(m_impl->count);
 }
 
+std::size_t PointCloudDrawable::pointsDrawn(const PointStyle& style) const {
+  const auto n = std::size_t(m_impl->count);
+  const std::size_t k = lodStep(n, style.maxPoints);
+  return (n + k - 1) / k;
+}
+
+float PointCloudDrawable::pointSpacing() const {
+  return m_impl->spacing;
+}
+
 void PointCloudDrawable::setModelMatrix(const Eigen::Matrix4f& model) {
   m_impl->model = model;
 }
@@ -159,10 +243,7 @@ Expected<void> PointCloudDrawable::draw(const ViewParams& view, const PointStyle
   gl::setUniform(program, "uProjection", view.projection);
   gl::setUniform(program, "uNormalMatrix", gl::normalMatrix(modelView));
   // Level of detail: every k-th point (k a power of two, at most 2^kLevels), splats sqrt(k) wider.
-  std::size_t k = 1;
-  if (style.maxPoints > 0) {
-    while (k < (std::size_t{1} << kLevels) && std::size_t(m_impl->count) / k > style.maxPoints) k *= 2;
-  }
+  const std::size_t k = lodStep(std::size_t(m_impl->count), style.maxPoints);
   const float widen = std::sqrt(static_cast<float>(k));
   gl::setUniform(program, "uPointSizePx", std::max(std::round(style.pointSizePx * widen), 1.0f));
   gl::setUniform(program, "uWorldRadius", std::max(style.worldRadius * widen, 0.0f));
@@ -174,6 +255,7 @@ Expected<void> PointCloudDrawable::draw(const ViewParams& view, const PointStyle
       Eigen::Vector3f(style.defaultColor[0], style.defaultColor[1], style.defaultColor[2]) / 255.0f;
   gl::setUniform(program, "uDefaultColor", defaultColor);
   gl::setUniform(program, "uRound", style.round ? 1 : 0);
+  gl::setUniform(program, "uCullBack", style.cullBackFacing ? 1 : 0);
 
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);

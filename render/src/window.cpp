@@ -73,6 +73,16 @@ class GlfwWindow final : public Window {
     const Eigen::Vector2i size = framebufferSize();
     glViewport(left, size.y() - top - height, width, height);
   }
+  void fillRect(int left, int top, int width, int height, const Eigen::Vector3f& colour) override {
+    if (width <= 0 || height <= 0) return;
+    const Eigen::Vector2i size = framebufferSize();
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(left, size.y() - top - height, width, height);
+    glClearColor(colour[0], colour[1], colour[2], 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDisable(GL_SCISSOR_TEST);
+  }
   void endFrame() override {
     ImGui::Render();
     const Eigen::Vector2i size = framebufferSize();

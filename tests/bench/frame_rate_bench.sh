@@ -2,7 +2,8 @@
 # Frame rate of the console's 3D view while it orbits a raw-scan-sized cloud (about 300 000 points, the
 # built-in head sampled densely) with the whole UI drawn, 1280x800, beside Open3D 0.16's viewer on the same
 # cloud, in one run on one X server (Xvfb; Mesa llvmpipe renders both). Target: >= 30 fps. While the view
-# moves the console draws a subsample of about 40 000 points with wider splats (CloudView), all of them at rest.
+# moves the console draws an even subsample of the points facing the eye, with wider splats, as many as keep a
+# frame near 1/30 s (CloudView); all of them at rest.
 #   tests/bench/frame_rate_bench.sh [BUILD_DIR] [FRAMES]
 set -euo pipefail
 build=${1:-build/release}

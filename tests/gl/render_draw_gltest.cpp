@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <vector>
 
 #include "pipeline/camera_intrinsics.hpp"
 #include "pipeline/transform.hpp"
@@ -193,6 +194,76 @@ TEST_F(DrawTest, HeadlightShadingIsBrightestFacingTheCamera) {
   EXPECT_NEAR(image.at(60, 120)[1], 100, 1);
   EXPECT_NEAR(image.at(260, 120)[0], 200, 1);
   EXPECT_NEAR(image.at(160, 120)[0], 200.0 * (0.2 + 0.8 * std::cos(1.0)), 1.5);
+}
+
+TEST_F(DrawTest, CullingLeavesOutThePointsFacingAway) {
+  Cloud cloud;
+  cloud.hasNormals = true;
+  cloud.hasColors = true;
+  SurfacePoint facing, away, noNormal;
+  facing.x = atPixel(60.5, 120.5, 1.0);
+  facing.n = (-facing.x).normalized();
+  away.x = atPixel(160.5, 120.5, 1.0);
+  away.n = Eigen::Vector3f(0.3f, 0.0f, 1.0f).normalized();  // 73 degrees from the eye's direction, away
+  noNormal.x = atPixel(260.5, 120.5, 1.0);
+  noNormal.n = Eigen::Vector3f::Zero();
+  for (SurfacePoint* p : {&facing, &away, &noNormal}) {
+    p->c = {255, 255, 255};
+    cloud.points.push_back(*p);
+  }
+  auto drawable = PointCloudDrawable::create(cloud);
+  ASSERT_TRUE(drawable);
+  PointStyle style;
+  style.pointSizePx = 3.0f;
+  style.shading = Shading::Unlit;
+  style.cullBackFacing = true;
+  ASSERT_TRUE(drawable->draw(m_view, style));
+  Image8 image = read();
+  EXPECT_TRUE(isColor(image, 60, 120, 255, 255, 255));
+  EXPECT_TRUE(isColor(image, 160, 120, 0, 0, 0));
+  EXPECT_TRUE(isColor(image, 260, 120, 255, 255, 255));  // no normal: kept
+  style.cullBackFacing = false;
+  ASSERT_TRUE(drawable->draw(m_view, style));
+  image = read();
+  EXPECT_TRUE(isColor(image, 160, 120, 255, 255, 255));
+}
+
+TEST_F(DrawTest, TheLevelOfDetailIsAnEvenSubsampleWhateverTheCloudsOrder) {
+  // A 1 mm grid over 200 x 150 mm at 0.25 m (1.2 px per mm), in an order where every 32nd point lies in
+  // the leftmost 6 mm: taking every 32nd point of the cloud's own order would draw that strip alone. The
+  // drawable's subsample follows a space-filling curve through the points instead.
+  std::vector<SurfacePoint> strip, rest;
+  for (int i = 0; i < 200; ++i)
+    for (int j = 0; j < 150; ++j) {
+      SurfacePoint p;
+      p.x = Eigen::Vector3f(-0.1f + 0.001f * float(i), -0.075f + 0.001f * float(j), 0.25f);
+      p.c = {255, 255, 255};
+      (i < 6 ? strip : rest).push_back(p);
+    }
+  Cloud cloud;
+  cloud.hasColors = true;
+  std::size_t s = 0, r = 0;
+  for (std::size_t k = 0; k < strip.size() + rest.size(); ++k)
+    cloud.points.push_back(k % 32 == 0 && s < strip.size() ? strip[s++] : rest[r++]);
+  auto drawable = PointCloudDrawable::create(cloud);
+  ASSERT_TRUE(drawable);
+  EXPECT_NEAR(drawable->pointSpacing(), 0.001f, 0.0003f);
+  PointStyle style;
+  style.shading = Shading::Unlit;
+  style.pointSizePx = 3.0f;  // 2.5 spacings
+  style.maxPoints = 1000;
+  EXPECT_EQ(drawable->pointsDrawn(style), 938u);  // every 32nd of 30 000, the coarsest level
+  ASSERT_TRUE(drawable->draw(m_view, style));     // splats sqrt(32) times wider: 17 px
+  const Image8 image = read();
+  int covered = 0, inside = 0;
+  for (int y = 40; y < 200; ++y)
+    for (int x = 50; x < 270; ++x) {
+      ++inside;
+      covered += image.at(x, y)[0] > 0 ? 1 : 0;
+    }
+  EXPECT_GT(double(covered) / inside, 0.98) << covered << " of " << inside;
+  style.maxPoints = 0;
+  EXPECT_EQ(drawable->pointsDrawn(style), 30000u);
 }
 
 TEST_F(DrawTest, LitMeshWithoutNormalsUsesFaceNormals) {

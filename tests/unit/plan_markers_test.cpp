@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -64,6 +66,36 @@ TEST(PlanMarkers, ARibbonJoinsConsecutiveShotsAndSkipsNonFiniteOnes) {
   TriangleMesh disks;
   appendShotDisks(disks, shots, 0.004f);
   EXPECT_EQ(disks.vertices.size(), 3u * 17u);  // the NaN shot has no disk
+}
+
+TEST(PlanMarkers, EachTofRayRunsToTheSkinInTheColourOfItsZone) {
+  const SafetyConfig safety;
+  std::array<TofRay, 3> rays;
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+  rays[0] = {Eigen::Vector3d(0, 0, 0.2), down, 0.125};                                         // operation
+  rays[1] = {Eigen::Vector3d(0.03, 0, 0.2), down, std::numeric_limits<double>::infinity()};    // nothing in range
+  rays[2] = {Eigen::Vector3d(-0.03, 0, 0.2), down, std::numeric_limits<double>::quiet_NaN()};  // unknown
+  TriangleMesh mesh;
+  appendTofRays(mesh, rays, safety, 0.3f, 0.0006f, 6);
+  ASSERT_EQ(mesh.vertices.size(), 3u * 12u);
+  ASSERT_EQ(mesh.triangles.size(), 3u * 12u);
+  ASSERT_EQ(mesh.colors.size(), mesh.vertices.size());
+  const float expectedLength[3] = {0.125f, 0.3f, 0.02f};
+  const Rgb expectedColour[3] = {zoneColour(SafetyZone::Operation), zoneColour(SafetyZone::Free),
+                                 zoneColour(SafetyZone::Danger)};
+  for (std::size_t r = 0; r < 3; ++r) {
+    float lowest = 1.0f, highest = -1.0f;
+    for (std::size_t k = 12 * r; k < 12 * (r + 1); ++k) {
+      const Eigen::Vector3f& v = mesh.vertices[k];
+      EXPECT_NEAR(std::hypot(v.x() - float(rays[r].origin.x()), v.y()), 0.0006f, 1e-6f);  // on the prism
+      lowest = std::min(lowest, v.z());
+      highest = std::max(highest, v.z());
+      EXPECT_EQ(mesh.colors[k], expectedColour[r]) << "ray " << r;
+    }
+    EXPECT_NEAR(highest, 0.2f, 1e-6f);
+    EXPECT_NEAR(highest - lowest, expectedLength[r], 1e-6f) << "ray " << r;
+  }
+  EXPECT_NE(zoneColour(SafetyZone::Operation), zoneColour(SafetyZone::Near));
 }
 
 TEST(PlanMarkers, TheToolConeStandsOnTheNormalWithItsTipAtTheFocalPoint) {

@@ -33,9 +33,13 @@ struct PointStyle {
   float ambient = 0.3f;
   Rgb defaultColor = {200, 200, 200};  ///< used when the cloud has no colours
   /// Level of detail: draw at most this many points, an even subsample (every k-th in the cloud's order,
-  /// k a power of two) with splats sqrt(k) times wider so the surface stays closed; 0 = all. Viewers use it
-  /// while the view moves: a software renderer spends most of a frame setting up each point.
+  /// k a power of two up to 32, along a space-filling curve) with splats sqrt(k) times wider so the surface stays
+  /// closed; 0 = all. Viewers use it while the view moves: a software renderer spends most of a frame setting up each
+  /// point.
   std::size_t maxPoints = 0;
+  /// Leave out points whose normal faces away from the eye (points without a normal are kept). Halves what
+  /// a closed surface costs to draw; viewers use it while the view moves, and draw every point at rest.
+  bool cullBackFacing = false;
 };
 
 class PointCloudDrawable {
@@ -48,6 +52,11 @@ class PointCloudDrawable {
   ~PointCloudDrawable();
 
   std::size_t pointCount() const;
+  /// About the distance between neighbouring points (the median step along a space-filling curve through
+  /// them), in the cloud's units; 0 for fewer than two points.
+  float pointSpacing() const;
+  /// How many points draw() draws with this style (all, or the level of detail's subsample).
+  std::size_t pointsDrawn(const PointStyle& style) const;
   void setModelMatrix(const Eigen::Matrix4f& model);
   /// Draws into the bound framebuffer (depth test on); returns the GL error if one occurred.
   Expected<void> draw(const ViewParams& view, const PointStyle& style = {}) const;

@@ -10,6 +10,7 @@
 
 #include "pipeline/cloud.hpp"
 #include "pipeline/mesh.hpp"
+#include "pipeline/safety_zone.hpp"
 #include "pipeline/shot_plan.hpp"
 
 namespace skinlaser::render {
@@ -38,6 +39,15 @@ void appendPathRibbon(TriangleMesh& mesh, std::span<const ShotMarker> shots, con
 /// tool) for `length`, `radius` at its base.
 void appendToolCone(TriangleMesh& mesh, const Eigen::Vector3f& tip, const Eigen::Vector3f& axis, float length,
                     float radius, Rgb colour, int segments = 24);
+
+/// The colour each safety zone is drawn in (free green, near amber, operation blue, danger red).
+Rgb zoneColour(SafetyZone zone);
+
+/// Each TOF sensor's ray as a thin prism (`radius`, `sides` faces) from the sensor to where it meets the
+/// skin, coloured by the zone its own reading gives; a ray that meets nothing in range is drawn `freeLength`
+/// long, one that meets the skin nearer than the sensor can measure as a short danger-red stub.
+void appendTofRays(TriangleMesh& mesh, std::span<const TofRay> rays, const SafetyConfig& safety,
+                   float freeLength = 0.3f, float radius = 0.001f, int sides = 6);
 
 /// Bounds of the plan's shots grown by `margin` (m) on every side (empty without shots): a view fitted to
 /// it shows the treated skin.

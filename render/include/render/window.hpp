@@ -46,6 +46,10 @@ class Window : public RenderContext {
   /// Restricts drawing to a rectangle of the framebuffer (pixels, origin at the top-left corner, as ImGui
   /// places windows); beginFrame() and endFrame() reset it to the whole framebuffer.
   virtual void setViewport(int left, int top, int width, int height) = 0;
+  /// Fills a rectangle of the framebuffer (pixels, origin at the top-left corner) with an opaque colour (RGB
+  /// 0..1), now, before the ImGui frame is rendered over it. An opaque panel drawn this way instead of as a
+  /// blended ImGui window background costs a software renderer (Mesa llvmpipe) a fraction of the time.
+  virtual void fillRect(int left, int top, int width, int height, const Eigen::Vector3f& colour) = 0;
   /// Renders the ImGui frame over what was drawn. Then readFramebuffer() may capture it, before swap().
   virtual void endFrame() = 0;
   /// The framebuffer as drawn (RGB, top row first).
