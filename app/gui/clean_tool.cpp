@@ -67,6 +67,36 @@ std::vector<std::uint8_t> applySelection(const std::vector<std::uint8_t>& kept,
   return out;
 }
 
+void CleanTool::updatePending(const ScreenView& view, std::span<const SurfacePoint> shown) {
+  const bool polygon = options.shape == LassoShape::Polygon && m_lasso.size() >= 3;
+  const Eigen::Matrix4d viewProjection = view.projection * view.view;
+  if (!polygon) {
+    if (m_pending.empty()) return;
+    m_pending.clear();
+    ++m_pendingVersion;
+    m_pendingCorners = 0;
+    return;
+  }
+  if (!m_pending.empty() && m_pendingCorners == m_lasso.size() &&
+      m_pendingOptions.deleteInside == options.deleteInside && m_pendingOptions.visibleOnly == options.visibleOnly &&
+      m_pendingView == viewProjection && m_pendingPoints == shown.size()) {
+    return;
+  }
+  ScreenSelectionParams params;
+  params.visibleOnly = options.visibleOnly;
+  auto selected = selectInPolygon(shown, m_lasso, view, params);
+  m_pending.assign(shown.size(), 0);
+  if (selected) {
+    for (std::size_t i = 0; i < shown.size() && i < selected->size(); ++i)
+      m_pending[i] = ((*selected)[i] != 0) == options.deleteInside ? 1 : 0;
+  }
+  m_pendingCorners = m_lasso.size();
+  m_pendingOptions = options;
+  m_pendingView = viewProjection;
+  m_pendingPoints = shown.size();
+  ++m_pendingVersion;
+}
+
 void CleanTool::reset(std::size_t points) {
   m_history.assign(1, std::vector<std::uint8_t>(points, 1));
   m_current = 0;
@@ -165,13 +195,14 @@ bool CleanTool::handleView(const Eigen::Vector4f& rect, const ScreenView& view, 
   } else if (over && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
     m_lasso.push_back(mouse);
   }
-  // The outline, and the polygon's Apply / Clear next to the view's bottom edge.
+  updatePending(view, shown);
+  // The outline, and the polygon's Apply / Clear in the view's top left corner.
   drawLassoOutline(rect, m_lasso);
   if (options.shape == LassoShape::Polygon) {
     for (const Eigen::Vector2d& p : m_lasso)
       ImGui::GetForegroundDrawList()->AddCircleFilled(ImVec2(rect[0] + float(p.x()), rect[1] + float(p.y())), 7.0f,
                                                       kLassoColour);
-    ImGui::SetNextWindowPos(ImVec2(rect[0] + 16.0f, rect[1] + rect[3] - kButtonHeight - 40.0f));
+    ImGui::SetNextWindowPos(ImVec2(rect[0] + 16.0f, rect[1] + 16.0f));  // top left: START / STOP are bottom right
     ImGui::Begin("Polygon", nullptr,
                  ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                      ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings);

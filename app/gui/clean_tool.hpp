@@ -60,14 +60,29 @@ class CleanTool {
   bool handleView(const Eigen::Vector4f& rect, const ScreenView& view, std::span<const SurfacePoint> shown,
                   std::span<const std::size_t> shownToScan, std::string& error);
 
+  /// While a polygon of three or more corners waits for Apply: one flag per shown point, set on the points
+  /// the polygon would delete (inside it, or outside with Keep inside); empty otherwise. handleView()
+  /// updates it when the corners, the options or the view change; the version counts the updates.
+  const std::vector<std::uint8_t>& pendingDeletion() const { return m_pending; }
+  std::size_t pendingVersion() const { return m_pendingVersion; }
+
  private:
   bool apply(const ScreenView& view, std::span<const SurfacePoint> shown, std::span<const std::size_t> shownToScan,
              std::string& error);
 
   std::vector<std::vector<std::uint8_t>> m_history{{}};
   std::size_t m_current = 0;
+  void updatePending(const ScreenView& view, std::span<const SurfacePoint> shown);
+
   std::vector<Eigen::Vector2d> m_lasso;  ///< view pixels
   bool m_drawing = false;
+  std::vector<std::uint8_t> m_pending;
+  std::size_t m_pendingVersion = 0;
+  /// What m_pending was made from: corners, options, view.
+  std::size_t m_pendingCorners = 0;
+  CleanOptions m_pendingOptions;
+  Eigen::Matrix4d m_pendingView = Eigen::Matrix4d::Zero();
+  std::size_t m_pendingPoints = 0;
 };
 
 }  // namespace skinlaser::app

@@ -73,6 +73,11 @@ void CloudView::reportFrameSeconds(double seconds) {
   m_movingBudget = std::clamp(m_movingBudget, std::min(kMinMovingPoints, count), std::max(count, kMinMovingPoints));
 }
 
+Expected<void> CloudView::setHighlight(std::span<const std::uint8_t> flags) {
+  if (!m_drawable) return {};
+  return m_drawable->setHighlight(flags);
+}
+
 ScreenView CloudView::screenView() const {
   ScreenView v;
   v.view = (m_camera.viewMatrix() * m_model).cast<double>();

@@ -23,6 +23,8 @@ class CloudView {
   /// A mesh drawn over the cloud, in the cloud's frame (the plan's shots, path and the tool); an empty mesh
   /// removes it. The GL context must be current.
   Expected<void> setOverlay(const TriangleMesh& mesh);
+  /// Highlights the flagged points of the cloud shown (one flag per point given to setCloud; empty: none).
+  Expected<void> setHighlight(std::span<const std::uint8_t> flags);
 
   /// Reads the mouse / touch input over the view's rectangle (pixels, top-left origin) from ImGui and
   /// moves the camera; draws the cloud into that rectangle of the window.

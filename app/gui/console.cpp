@@ -2,6 +2,7 @@
 
 #include <imgui.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -332,6 +333,7 @@ void Console::startDryRun() {
 
 void Console::showCloud(bool refit) {
   m_viewDirty = false;
+  m_highlightShown = kHighlightUnknown;  // a new drawable has no highlight
   if (!m_scan) {
     m_view.clear();
     return;
@@ -417,6 +419,16 @@ void Console::frame(render::Window& window) {
       m_messageIsError = true;
     }
     if (m_viewDirty) showCloud(false);
+  }
+  // The points a pending polygon would delete, highlighted; nothing outside the Clean step.
+  const std::size_t highlight = cleaning ? m_clean.pendingVersion() : kNoHighlight;
+  if (highlight != m_highlightShown && !m_view.empty()) {
+    const std::vector<std::uint8_t> none;
+    if (auto ok = m_view.setHighlight(cleaning ? m_clean.pendingDeletion() : none); !ok) {
+      m_message = "3D view: " + ok.error().message;
+      m_messageIsError = true;
+    }
+    m_highlightShown = highlight;
   }
   checkPlanStillValid();
   updateOverlay();
@@ -778,6 +790,8 @@ std::string Console::describeState() const {
     s << "scan " << m_scan->dir.string() << "\n";
     s << "cloud points " << m_shown.size() << " of " << m_scan->cloud.size() << "\n";
     s << "clean edits " << m_clean.edits() << " history " << m_clean.historySize() << "\n";
+    s << "polygon pending "
+      << std::count(m_clean.pendingDeletion().begin(), m_clean.pendingDeletion().end(), std::uint8_t{1}) << "\n";
     if (m_scan->regions) {
       s << "regions";
       for (FaceRegion r : kFaceRegions) s << " " << toString(r) << "=" << m_keptCounts[static_cast<std::size_t>(r)];

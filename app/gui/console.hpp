@@ -124,6 +124,9 @@ class Console {
   bool m_overlayDirty = false;
   std::size_t m_overlayVisited = 0;
   std::optional<std::size_t> m_overlayTool;
+  /// The Clean tool's pending-deletion version the view highlights (or none / not yet known).
+  static constexpr std::size_t kNoHighlight = std::size_t(-2), kHighlightUnknown = std::size_t(-1);
+  std::size_t m_highlightShown = kHighlightUnknown;
   /// Where the tool is drawn (a shot, counted over the plan): its TOF rays cast on the shown points and
   /// the zone their readings give, as the sensors would see it there.
   struct ToolZone {

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -15,7 +16,7 @@ namespace {
 const char* kPointVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 aPosition;
 layout(location = 1) in vec3 aNormal;
-layout(location = 2) in vec3 aColor;
+layout(location = 2) in vec4 aColor;  // alpha: 1 highlighted
 uniform mat4 uModelView;
 uniform mat4 uProjection;
 uniform mat3 uNormalMatrix;
@@ -27,6 +28,7 @@ uniform float uAmbient;
 uniform int uUseDefaultColor;
 uniform vec3 uDefaultColor;
 uniform int uCullBack;
+uniform vec3 uHighlightColor;
 out vec3 vColor;
 out float vSize;
 void main() {
@@ -48,7 +50,8 @@ void main() {
   if (uLit != 0 && dot(n, n) > 1e-12) {
     shade = uAmbient + (1.0 - uAmbient) * abs(dot(normalize(n), normalize(-eye.xyz)));
   }
-  vColor = (uUseDefaultColor != 0 ? uDefaultColor : aColor) * shade;
+  vec3 base = uUseDefaultColor != 0 ? uDefaultColor : aColor.rgb;
+  vColor = mix(base, uHighlightColor, 0.7 * aColor.a) * shade;
 }
 )";
 
@@ -115,7 +118,7 @@ float medianStep(const std::vector<Eigen::Vector3f>& points, const std::vector<s
 }
 
 /// Indices ordered so that each prefix of n / 2^l (l <= kLevels) holds every 2^l-th vertex along `curve`:
-/// positions divisible by 16 first, then the other multiples of 8, of 4, of 2, then the odd ones.
+/// positions divisible by 2^kLevels first, then the other multiples of 2^(kLevels-1), ..., of 2, then the odd ones.
 std::vector<std::uint32_t> subsamplingOrder(const std::vector<std::uint32_t>& curve) {
   const std::size_t n = curve.size();
   std::vector<std::uint32_t> order;
@@ -151,6 +154,7 @@ struct PointCloudDrawable::Impl {
   GLuint vao = 0;
   GLuint vbo = 0;
   GLuint ebo = 0;  ///< the vertices in subsampling order: every 2^L-th first (L = kLevels), then the rest
+  std::vector<std::uint32_t> vertexSource;  ///< per vertex, its point's index in the cloud
   GLsizei count = 0;
   float spacing = 0.0f;
   bool hasColors = false;
@@ -166,16 +170,19 @@ struct PointCloudDrawable::Impl {
 
 Expected<PointCloudDrawable> PointCloudDrawable::create(const Cloud& cloud) {
   std::vector<PointVertex> vertices;
+  std::vector<std::uint32_t> vertexSource;
   vertices.reserve(cloud.size());
-  for (const SurfacePoint& p : cloud.points) {
+  for (std::size_t k = 0; k < cloud.points.size(); ++k) {
+    const SurfacePoint& p = cloud.points[k];
     if (!isFinite(p.x)) continue;
+    vertexSource.push_back(static_cast<std::uint32_t>(k));
     PointVertex v{};
     for (int i = 0; i < 3; ++i) {
       v.position[i] = p.x[i];
       v.normal[i] = (cloud.hasNormals && p.n.allFinite()) ? p.n[i] : 0.0f;
       v.color[i] = p.c[std::size_t(i)];
     }
-    v.color[3] = 255;
+    v.color[3] = 0;  // the highlight flag
     vertices.push_back(v);
   }
 
@@ -185,6 +192,7 @@ Expected<PointCloudDrawable> PointCloudDrawable::create(const Cloud& cloud) {
   impl->program = *program;
   impl->count = static_cast<GLsizei>(vertices.size());
   impl->hasColors = cloud.hasColors;
+  impl->vertexSource = std::move(vertexSource);
 
   glGenVertexArrays(1, &impl->vao);
   glBindVertexArray(impl->vao);
@@ -197,7 +205,7 @@ Expected<PointCloudDrawable> PointCloudDrawable::create(const Cloud& cloud) {
   glEnableVertexAttribArray(1);
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<void*>(offsetof(PointVertex, normal)));
   glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 3, GL_UNSIGNED_BYTE, GL_TRUE, stride, reinterpret_cast<void*>(offsetof(PointVertex, color)));
+  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride, reinterpret_cast<void*>(offsetof(PointVertex, color)));
   std::vector<Eigen::Vector3f> positions(vertices.size());
   for (std::size_t i = 0; i < vertices.size(); ++i)
     positions[i] = Eigen::Vector3f(vertices[i].position[0], vertices[i].position[1], vertices[i].position[2]);
@@ -225,6 +233,31 @@ std::size_t PointCloudDrawable::pointsDrawn(const PointStyle& style) const {
   const auto n = std::size_t(m_impl->count);
   const std::size_t k = lodStep(n, style.maxPoints);
   return (n + k - 1) / k;
+}
+
+Expected<void> PointCloudDrawable::setHighlight(std::span<const std::uint8_t> selected) {
+  const std::vector<std::uint32_t>& source = m_impl->vertexSource;
+  if (!selected.empty() && selected.size() <= std::size_t(source.empty() ? 0 : source.back())) {
+    return makeError(ErrorCode::InvalidArgument,
+                     "point highlight: " + std::to_string(selected.size()) + " flags for a cloud with more points");
+  }
+  // The flag is the colour's alpha byte of each interleaved vertex (a separate one-byte attribute takes a
+  // software renderer's slow vertex fetch).
+  if (source.empty()) return {};
+  glBindBuffer(GL_ARRAY_BUFFER, m_impl->vbo);
+  auto* mapped = static_cast<std::uint8_t*>(
+      glMapBufferRange(GL_ARRAY_BUFFER, 0, GLsizeiptr(source.size() * sizeof(PointVertex)), GL_MAP_WRITE_BIT));
+  if (mapped == nullptr) {
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    return gl::checkError("highlighting points (mapping the vertices)");
+  }
+  for (std::size_t v = 0; v < source.size(); ++v) {
+    const bool on = !selected.empty() && selected[source[v]] != 0;
+    mapped[v * sizeof(PointVertex) + offsetof(PointVertex, color) + 3] = on ? 255 : 0;
+  }
+  glUnmapBuffer(GL_ARRAY_BUFFER);
+  glBindBuffer(GL_ARRAY_BUFFER, 0);
+  return gl::checkError("highlighting points");
 }
 
 float PointCloudDrawable::pointSpacing() const {
@@ -256,6 +289,9 @@ Expected<void> PointCloudDrawable::draw(const ViewParams& view, const PointStyle
   gl::setUniform(program, "uDefaultColor", defaultColor);
   gl::setUniform(program, "uRound", style.round ? 1 : 0);
   gl::setUniform(program, "uCullBack", style.cullBackFacing ? 1 : 0);
+  const Eigen::Vector3f highlight =
+      Eigen::Vector3f(style.highlightColor[0], style.highlightColor[1], style.highlightColor[2]) / 255.0f;
+  gl::setUniform(program, "uHighlightColor", highlight);
 
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);

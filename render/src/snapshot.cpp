@@ -128,6 +128,9 @@ Expected<Image8> renderSnapshot(RenderContext& context, const SnapshotRequest& r
     auto drawable = PointCloudDrawable::create(*request.cloud);
     if (!drawable) return tl::unexpected(drawable.error());
     drawable->setModelMatrix(request.model);
+    if (!request.highlight.empty()) {
+      if (auto ok = drawable->setHighlight(request.highlight); !ok) return tl::unexpected(ok.error());
+    }
     PointStyle style;
     style.maxPoints = request.maxPoints;
     // Spacing in the cloud's own frame (a rigid model matrix keeps it).

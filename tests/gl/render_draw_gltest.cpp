@@ -228,6 +228,37 @@ TEST_F(DrawTest, CullingLeavesOutThePointsFacingAway) {
   EXPECT_TRUE(isColor(image, 160, 120, 255, 255, 255));
 }
 
+TEST_F(DrawTest, HighlightedPointsTakeTheHighlightColour) {
+  Cloud cloud;
+  cloud.hasColors = true;
+  SurfacePoint a, gap, b;
+  a.x = atPixel(80.5, 120.5, 1.0);
+  gap.x = Eigen::Vector3f::Constant(NAN);  // not drawn: the flags still count it
+  b.x = atPixel(240.5, 120.5, 1.0);
+  a.c = b.c = {0, 0, 250};
+  cloud.points = {a, gap, b};
+  auto drawable = PointCloudDrawable::create(cloud);
+  ASSERT_TRUE(drawable);
+  PointStyle style;
+  style.pointSizePx = 3.0f;
+  style.shading = Shading::Unlit;
+  style.highlightColor = {250, 50, 200};
+  const std::vector<std::uint8_t> flags = {0, 0, 1};
+  ASSERT_TRUE(drawable->setHighlight(flags));
+  ASSERT_TRUE(drawable->draw(m_view, style));
+  Image8 image = read();
+  EXPECT_TRUE(isColor(image, 80, 120, 0, 0, 250, 1));
+  EXPECT_TRUE(isColor(image, 240, 120, 175, 35, 215, 2));  // 70 % of the way to the highlight colour
+  // Too few flags: refused. No flags: every highlight cleared.
+  const std::vector<std::uint8_t> short2 = {1, 1};
+  EXPECT_FALSE(drawable->setHighlight(short2));
+  ASSERT_TRUE(drawable->setHighlight({}));
+  m_target->clear({0, 0, 0, 1});
+  ASSERT_TRUE(drawable->draw(m_view, style));
+  image = read();
+  EXPECT_TRUE(isColor(image, 240, 120, 0, 0, 250, 1));
+}
+
 TEST_F(DrawTest, TheLevelOfDetailIsAnEvenSubsampleWhateverTheCloudsOrder) {
   // A 1 mm grid over 200 x 150 mm at 0.25 m (1.2 px per mm), in an order where every 32nd point lies in
   // the leftmost 6 mm: taking every 32nd point of the cloud's own order would draw that strip alone. The

@@ -9,6 +9,8 @@
 #include "golden.hpp"
 #include "pipeline/cloud.hpp"
 #include "pipeline/mesh.hpp"
+#include "pipeline/safety_zone.hpp"
+#include "pipeline/tool_pose.hpp"
 #include "render/camera.hpp"
 #include "render/image_compare.hpp"
 #include "render/plan_markers.hpp"
@@ -126,6 +128,92 @@ TEST(Snapshot, RegionsAndPlanPreviewMatchGolden) {
   auto image = renderSnapshot(request);
   ASSERT_TRUE(image) << image.error().message;
   test::expectMatchesGolden(*image, "regions_and_plan_preview.png", kMaxThreshold, kMeanThreshold);
+}
+
+// The Clean step's view: the sphere as captured, the points a pending polygon would delete (a cap of 35
+// degrees around the view's lower left) highlighted.
+TEST(Snapshot, CleanViewHighlightsThePendingDeletionMatchGolden) {
+  const Cloud cloud = sphereCloud(60000);
+  const Eigen::Vector3f centre(0.02f, -0.01f, 0.5f);
+  const Eigen::Vector3f towards = Eigen::Vector3f(-0.5f, -0.5f, 1.0f).normalized();
+  std::vector<std::uint8_t> pending;
+  std::size_t flagged = 0;
+  for (const SurfacePoint& p : cloud.points) {
+    const bool inside = (p.x - centre).normalized().dot(towards) > std::cos(35.0f * 3.14159265f / 180.0f);
+    pending.push_back(inside ? 1 : 0);
+    flagged += inside ? 1 : 0;
+  }
+  ASSERT_GT(flagged, 3000u);
+  SnapshotRequest request;
+  request.cloud = &cloud;
+  request.highlight = pending;
+  request.width = 640;
+  request.height = 400;
+  request.yawDeg = -20.0f;
+  request.pitchDeg = -15.0f;
+  auto image = renderSnapshot(request);
+  ASSERT_TRUE(image) << image.error().message;
+  test::expectMatchesGolden(*image, "clean_pending_highlight.png", kMaxThreshold, kMeanThreshold);
+  // Too few flags for the cloud: refused with a reason, not drawn wrong.
+  pending.resize(10);
+  request.highlight = pending;
+  auto refused = renderSnapshot(request);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("highlight"), std::string::npos) << refused.error().message;
+}
+
+// The Treat step's view: a row of shots over the sphere, the first three visited, the tool at the fifth
+// with its three TOF rays (cast on the cloud from the flange pose of that shot) in the colour of their
+// zone: on a 0.1 m sphere the sensors 35 mm off the beam read about 131 mm, the operation zone.
+TEST(Snapshot, TreatViewShowsTheToolAndItsTofRaysMatchGolden) {
+  const Cloud cloud = sphereCloud(60000);
+  const Eigen::Vector3d centre(0.02, -0.01, 0.5);
+  ShotPlan plan;
+  RegionPlan r;
+  r.region = FaceRegion::Nose;
+  ToolPoseParams poseParams;
+  poseParams.T_E_L = EndEffectorConfig{}.T_E_L;
+  for (int k = -4; k <= 4; ++k) {
+    const double a = 0.04 * k;
+    const Eigen::Vector3d n(std::sin(a), 0.0, -std::cos(a));  // the sphere's side facing the camera (-z)
+    PlannedShot shot;
+    shot.position = centre + 0.1 * n;
+    shot.normal = n;
+    auto pose = toolPoseForShot(shot.position, shot.normal, poseParams);
+    ASSERT_TRUE(pose) << pose.error().message;
+    shot.pose = *pose;
+    shot.joints = Joints{};
+    r.shots.push_back(shot);
+  }
+  plan.regions.push_back(r);
+  const std::size_t toolAt = 4;
+  TriangleMesh overlay = planPreviewMesh(plan, 0.004, 3, toolAt, kSnapshotMarkerLift);
+  const auto rays = castTofRays(plan.regions[0].shots[toolAt].pose.T_B_E, EndEffectorConfig{}.tof, cloud.points);
+  const SafetyConfig safety;
+  std::vector<double> readings;
+  for (const TofRay& ray : rays) {
+    EXPECT_NEAR(ray.reading, 0.131, 0.003);
+    readings.push_back(ray.reading);
+  }
+  EXPECT_EQ(classifyZone(readings, safety), SafetyZone::Operation);
+  appendTofRays(overlay, rays, safety);
+
+  SnapshotRequest request;
+  request.cloud = &cloud;
+  request.overlay = &overlay;
+  Eigen::AlignedBox3f box = planBounds(plan, 0.01f);
+  for (const TofRay& ray : rays) box.extend(ray.origin.cast<float>());
+  request.fitBox = box;
+  // Seen from the side (70 degrees off the beam) so that the rays show their length.
+  const Eigen::Matrix3d R_W_C = Eigen::AngleAxisd(1.22, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                                Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d eye = centre + R_W_C * Eigen::Vector3d(0, 0, -0.5);
+  request.model = viewFromPose(makePose(R_W_C, eye));
+  request.width = 640;
+  request.height = 400;
+  auto image = renderSnapshot(request);
+  ASSERT_TRUE(image) << image.error().message;
+  test::expectMatchesGolden(*image, "treat_tool_tof_rays.png", kMaxThreshold, kMeanThreshold);
 }
 
 // The moving view's level of detail: an eighth of the points with wider splats still closes the surface

@@ -199,6 +199,20 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
   ASSERT_TRUE(waitForState(state, "clean", "edits 0", 30s)) << readFile(state);
   EXPECT_EQ(shownPoints().first, total);
   screenshot("04_lasso_undone");
+  // A polygon of three taps over the chin highlights what Apply would delete; going back to free hand drops it.
+  ASSERT_TRUE(tap(state, "clean_polygon")) << readFile(state);
+  ASSERT_TRUE(input(state, {"mousemove " + at(0.38, 0.55), "mousedown 1", "mouseup 1", "mousemove " + at(0.62, 0.55),
+                            "mousedown 1", "mouseup 1", "mousemove " + at(0.50, 0.72), "mousedown 1", "mouseup 1"}));
+  ASSERT_TRUE(waitFrames(state, 3));
+  long pending = 0;
+  std::string pendingWord;
+  std::istringstream(parseState(readFile(state))["polygon"]) >> pendingWord >> pending;  // "pending N"
+  EXPECT_GT(pending, 200) << readFile(state);
+  EXPECT_LT(pending, total / 3) << readFile(state);
+  EXPECT_EQ(shownPoints().first, total) << "a pending polygon deletes nothing";
+  screenshot("04b_polygon_pending");
+  ASSERT_TRUE(tap(state, "clean_freehand")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "polygon", "pending 0", 10s)) << readFile(state);
 
   // Regions.
   ASSERT_TRUE(tap(state, "step_regions")) << readFile(state);

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <memory>
+#include <span>
 
 #include "pipeline/cloud.hpp"
 #include "pipeline/error.hpp"
@@ -40,6 +41,8 @@ struct PointStyle {
   /// Leave out points whose normal faces away from the eye (points without a normal are kept). Halves what
   /// a closed surface costs to draw; viewers use it while the view moves, and draw every point at rest.
   bool cullBackFacing = false;
+  /// Points flagged by PointCloudDrawable::setHighlight() are drawn 70 % this colour.
+  Rgb highlightColor = {255, 60, 200};
 };
 
 class PointCloudDrawable {
@@ -55,6 +58,9 @@ class PointCloudDrawable {
   /// About the distance between neighbouring points (the median step along a space-filling curve through
   /// them), in the cloud's units; 0 for fewer than two points.
   float pointSpacing() const;
+  /// Flags points as selected (one flag per point of the cloud given to create(), non-zero: selected); an
+  /// empty span clears every flag. The flags stay until the next call.
+  Expected<void> setHighlight(std::span<const std::uint8_t> selected);
   /// How many points draw() draws with this style (all, or the level of detail's subsample).
   std::size_t pointsDrawn(const PointStyle& style) const;
   void setModelMatrix(const Eigen::Matrix4f& model);

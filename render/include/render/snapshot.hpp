@@ -2,7 +2,9 @@
 // One-call offscreen rendering of a cloud or a mesh to an image (the `skinlaser snapshot` command,
 // snapshot tests, thumbnails). Deterministic for a given input, driver and machine.
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <optional>
+#include <span>
 
 #include "pipeline/cloud.hpp"
 #include "pipeline/error.hpp"
@@ -35,6 +37,9 @@ struct SnapshotRequest {
   float pointSizePx = 0.0f;   ///< 0 = about 3x the points' mean spacing, in pixels (closes gaps of random sampling)
   int samples = 4;            ///< MSAA samples (0 = none)
   std::size_t maxPoints = 0;  ///< a cloud's level of detail (PointStyle::maxPoints), 0 = every point
+  /// One flag per point of the cloud: non-zero ones are drawn highlighted (PointCloudDrawable::setHighlight),
+  /// as the Clean step shows what a pending polygon would delete. Empty: none.
+  std::span<const std::uint8_t> highlight;
 };
 
 /// Renders with a fresh headless context (created and destroyed inside; any context that was current
