@@ -24,6 +24,7 @@ add_library(skinlaser_pipeline
   src/point_index.cpp
   src/coverage.cpp
   src/safety_zone.cpp
+  src/shot_zones.cpp
   src/tool_pose.cpp
   src/face_regions.cpp
   src/reconstruction.cpp

@@ -11,6 +11,7 @@
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/scan_frontal.hpp"
 #include "pipeline/scan_segmentation.hpp"
+#include "pipeline/shot_zones.hpp"
 #include "render/plan_markers.hpp"
 #include "render/region_colours.hpp"
 #include "worker/scan_task.hpp"
@@ -272,12 +273,14 @@ void Console::startPlan() {
   auto labels = std::make_shared<std::vector<FaceRegion>>(m_shownLabels);
   const bool started = m_runner.start(
       "plan",
-      [pending, points, labels, regions, params](const TaskRunner::Progress& progress,
-                                                 const std::atomic<bool>&) -> Expected<void> {
+      [pending, points, labels, regions, params, tof = m_params.config.endEffector.tof,
+       safety = m_params.config.safety](const TaskRunner::Progress& progress,
+                                        const std::atomic<bool>&) -> Expected<void> {
         progress("planning " + std::to_string(regions.size()) + " regions (" + toString(params.layout.pattern) + ")");
         const auto start = Clock::now();
         auto plan = planShots(*points, *labels, regions, params);
         if (!plan) return tl::unexpected(plan.error());
+        annotateShotZones(*plan, *points, tof, safety);
         pending->seconds = std::chrono::duration<double>(Clock::now() - start).count();
         pending->plan = std::move(*plan);
         for (const RegionPlan& r : pending->plan.regions) {
@@ -285,8 +288,9 @@ void Console::startPlan() {
           if (r.error) {
             std::snprintf(line, sizeof line, "%s: %s", r.name.c_str(), r.error->message.c_str());
           } else {
-            std::snprintf(line, sizeof line, "%s: %zu shots, Phi %.1f %%, %zu unreachable", r.name.c_str(),
-                          r.shots.size(), 100 * r.coverage.coveredFraction, r.unreachable);
+            std::snprintf(line, sizeof line, "%s: %zu shots, Phi %.1f %%, %zu unreachable, %zu outside the TOF zone",
+                          r.name.c_str(), r.shots.size(), 100 * r.coverage.coveredFraction, r.unreachable,
+                          r.outsideOperationZone);
           }
           progress(line);
         }

@@ -5,12 +5,15 @@
 #include <cmath>
 #include <cstdio>
 
+#include "pipeline/shot_zones.hpp"
+
 namespace skinlaser::app {
 
 namespace {
 
 constexpr float kButtonHeight = 64.0f;
-const ImVec4 kErrorText(1.0f, 0.45f, 0.40f, 1.0f), kMutedText(0.70f, 0.72f, 0.76f, 1.0f);
+const ImVec4 kErrorText(1.0f, 0.45f, 0.40f, 1.0f), kMutedText(0.70f, 0.72f, 0.76f, 1.0f),
+    kWarningText(0.94f, 0.75f, 0.24f, 1.0f);
 
 /// A value changed with - and + buttons (touch: no keyboard), shown in the UI's unit, its label on the left.
 bool stepper(const char* id, const char* label, double& value, double step, double shownPerSi, const char* unit,
@@ -170,6 +173,12 @@ void PlanStep::drawFigures() const {
     if (std::size_t bad = shotCount(*m_plan, false) - shotCount(*m_plan, true); bad > 0) {
       ImGui::PushStyleColor(ImGuiCol_Text, kErrorText);
       ImGui::Text("%zu shots out of reach (red): not visited", bad);
+      ImGui::PopStyleColor();
+    }
+    if (const std::size_t off = shotsOutsideOperationZone(*m_plan); off > 0) {
+      // As the TOF sensors would read over this face: there the laser would not fire.
+      ImGui::PushStyleColor(ImGuiCol_Text, kWarningText);
+      ImGui::Text("%zu shots outside the TOF operation zone", off);
       ImGui::PopStyleColor();
     }
   }

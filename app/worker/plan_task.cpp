@@ -4,6 +4,7 @@
 
 #include "pipeline/cell_plan_params.hpp"
 #include "pipeline/paper_spath.hpp"
+#include "pipeline/shot_zones.hpp"
 
 namespace skinlaser::app {
 
@@ -38,6 +39,7 @@ Expected<PlannedRegions> planRegions(std::span<const SurfacePoint> points, std::
     }
   }
   out.plan = std::move(*plan);
+  annotateShotZones(out.plan, points, params.config.endEffector.tof, params.config.safety);
   bool any = false;
   for (const RegionPlan& r : out.plan.regions) any = any || !r.error;
   if (!any) return makeError(ErrorCode::Degenerate, "plan: no region could be planned");
@@ -51,9 +53,11 @@ std::vector<std::string> describePlan(const PlannedRegions& planned, const Laser
     if (r.error) {
       std::snprintf(line, sizeof line, "%-12s error: %s", r.name.c_str(), r.error->message.c_str());
     } else {
-      std::snprintf(line, sizeof line, "%-12s %5zu shots  Phi %5.1f %%  overlap %.2f %%  unreachable %zu  %.1f s",
+      std::snprintf(line, sizeof line,
+                    "%-12s %5zu shots  Phi %5.1f %%  overlap %.2f %%  unreachable %zu  outside the TOF operation zone "
+                    "%zu  %.1f s",
                     r.name.c_str(), r.shots.size(), 100 * r.coverage.coveredFraction, 100 * r.coverage.overlapFraction,
-                    r.unreachable, r.treatmentTime);
+                    r.unreachable, r.outsideOperationZone, r.treatmentTime);
     }
     lines.emplace_back(line);
   }

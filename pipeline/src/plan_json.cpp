@@ -55,6 +55,7 @@ Expected<RegionPlan> regionFromJson(const json& j) {
   r.unreachable = j.value("unreachable", std::size_t{0});
   r.tilted = j.value("tilted", std::size_t{0});
   r.droppedAtSeams = j.value("dropped_at_seams", std::size_t{0});
+  r.outsideOperationZone = j.value("outside_operation_zone", std::size_t{0});
   r.pathLength = j.value("path_length", 0.0);
   r.maxToolSpeed = j.value("max_tool_speed", 0.0);
   r.treatmentTime = j.value("treatment_time", 0.0);
@@ -84,6 +85,13 @@ Expected<RegionPlan> regionFromJson(const json& j) {
     }
     shot.row = s.value("row", 0);
     shot.beamTilt = s.value("beam_tilt", 0.0);
+    if (const auto z = s.find("tof_zone"); z != s.end() && z->is_string()) {
+      for (SafetyZone zone : {SafetyZone::Free, SafetyZone::Near, SafetyZone::Operation, SafetyZone::Danger}) {
+        if (*z == toString(zone)) shot.tofZone = zone;
+      }
+      if (!shot.tofZone)
+        return makeError(ErrorCode::FileCorrupt, where + ": unknown tof_zone '" + z->get<std::string>() + "'");
+    }
     r.shots.push_back(std::move(shot));
   }
   return r;
@@ -142,6 +150,7 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
         shot["joints"] = nullptr;
         shot["unreachable"] = s.unreachable;
       }
+      if (s.tofZone) shot["tof_zone"] = toString(*s.tofZone);
       shots.push_back(shot);
       waypoints.push_back(vec(s.position));
     }
@@ -160,6 +169,7 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
                    {"unreachable", r.unreachable},
                    {"tilted", r.tilted},
                    {"dropped_at_seams", r.droppedAtSeams},
+                   {"outside_operation_zone", r.outsideOperationZone},
                    {"path_length", r.pathLength},
                    {"max_tool_speed", r.maxToolSpeed},
                    {"treatment_time", r.treatmentTime},

@@ -36,25 +36,31 @@ SafetyZone classifyZone(std::span<const double> readings, const SafetyConfig& sa
 std::array<TofRay, 3> castTofRays(const Pose& T_B_E, const std::array<TofSensorConfig, 3>& sensors,
                                   std::span<const SurfacePoint> cloud, const TofRayParams& params) {
   std::array<TofRay, 3> rays;
-  const double r2 = params.beamRadius * params.beamRadius;
+  std::array<double, 3> first;
   for (std::size_t i = 0; i < sensors.size(); ++i) {
-    TofRay& ray = rays[i];
-    ray.origin = T_B_E * sensors[i].position;
-    ray.direction = (T_B_E.linear() * sensors[i].direction).normalized();
-    double first = std::numeric_limits<double>::infinity();
-    for (const SurfacePoint& p : cloud) {
-      if (!p.x.allFinite()) continue;
-      const Eigen::Vector3d v = p.x.cast<double>() - ray.origin;
-      const double along = v.dot(ray.direction);
-      if (along <= 0.0 || along >= first) continue;
-      if (v.squaredNorm() - along * along <= r2) first = along;
+    rays[i].origin = T_B_E * sensors[i].position;
+    rays[i].direction = (T_B_E.linear() * sensors[i].direction).normalized();
+    first[i] = std::numeric_limits<double>::infinity();
+  }
+  // One pass over the points for the three rays: the first point within the beam radius along each.
+  const double r2 = params.beamRadius * params.beamRadius;
+  for (const SurfacePoint& p : cloud) {
+    if (!p.x.allFinite()) continue;
+    const Eigen::Vector3d x = p.x.cast<double>();
+    for (std::size_t i = 0; i < rays.size(); ++i) {
+      const Eigen::Vector3d v = x - rays[i].origin;
+      const double along = v.dot(rays[i].direction);
+      if (along <= 0.0 || along >= first[i]) continue;
+      if (v.squaredNorm() - along * along <= r2) first[i] = along;
     }
-    if (first > sensors[i].rangeMax) {
-      ray.reading = std::numeric_limits<double>::infinity();
-    } else if (first < sensors[i].rangeMin) {
-      ray.reading = std::numeric_limits<double>::quiet_NaN();
+  }
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    if (first[i] > sensors[i].rangeMax) {
+      rays[i].reading = std::numeric_limits<double>::infinity();
+    } else if (first[i] < sensors[i].rangeMin) {
+      rays[i].reading = std::numeric_limits<double>::quiet_NaN();
     } else {
-      ray.reading = first;
+      rays[i].reading = first[i];
     }
   }
   return rays;

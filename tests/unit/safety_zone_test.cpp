@@ -4,8 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <vector>
+
+#include "pipeline/plan_json.hpp"
+#include "pipeline/shot_zones.hpp"
 
 namespace skinlaser {
 namespace {
@@ -89,6 +93,50 @@ TEST(SafetyZone, ANonFinitePointIsNotSkin) {
   skin.insert(skin.begin(), nan);
   const auto rays = castTofRays(Pose::Identity(), tool.tof, skin);
   for (const TofRay& ray : rays) EXPECT_NEAR(ray.reading, 0.125, 1e-6);
+}
+
+TEST(SafetyZone, EveryReachableShotOfAPlanGetsItsZoneAndItSurvivesPlanJson) {
+  const EndEffectorConfig tool;
+  const SafetyConfig safety;
+  const std::vector<SurfacePoint> skin = flatSkin(0.175);
+  ShotPlan plan;
+  RegionPlan r;
+  r.region = FaceRegion::Forehead;
+  r.name = "forehead";
+  const auto shotAt = [](const Eigen::Vector3d& flange, bool reachable) {
+    PlannedShot s;
+    s.position = flange + Eigen::Vector3d(0, 0, 0.175);
+    s.normal = -Eigen::Vector3d::UnitZ();
+    s.pose.T_B_E = Pose::Identity();
+    s.pose.T_B_E.translation() = flange;
+    if (reachable) s.joints = Joints{};
+    return s;
+  };
+  r.shots.push_back(shotAt({0, 0, 0}, true));         // sensors 125 mm from the skin: operation
+  r.shots.push_back(shotAt({0, 0, -0.05}, true));     // 50 mm further out: near, no firing
+  r.shots.push_back(shotAt({0.3, 0, 0}, true));       // beyond the skin's edge: nothing seen, free
+  r.shots.push_back(shotAt({0, 0.02, 0.03}, false));  // out of reach: no zone
+  plan.regions.push_back(r);
+  annotateShotZones(plan, skin, tool.tof, safety);
+  const std::vector<PlannedShot>& shots = plan.regions[0].shots;
+  ASSERT_TRUE(shots[0].tofZone && shots[1].tofZone && shots[2].tofZone);
+  EXPECT_EQ(*shots[0].tofZone, SafetyZone::Operation);
+  EXPECT_EQ(*shots[1].tofZone, SafetyZone::Near);
+  EXPECT_EQ(*shots[2].tofZone, SafetyZone::Free);
+  EXPECT_FALSE(shots[3].tofZone);
+  EXPECT_EQ(plan.regions[0].outsideOperationZone, 2u);
+  EXPECT_EQ(shotsOutsideOperationZone(plan), 2u);
+
+  const std::string path = (std::filesystem::temp_directory_path() / "skinlaser_tof_zone_plan.json").string();
+  ASSERT_TRUE(writePlanJson(path, plan, PlanJsonInfo{}));
+  auto back = readPlanJson(path);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(back) << back.error().message;
+  const std::vector<PlannedShot>& read = back->plan.regions.at(0).shots;
+  ASSERT_EQ(read.size(), 4u);
+  EXPECT_EQ(read[1].tofZone, SafetyZone::Near);
+  EXPECT_FALSE(read[3].tofZone);
+  EXPECT_EQ(back->plan.regions[0].outsideOperationZone, 2u);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include "pipeline/coverage.hpp"
 #include "pipeline/face_regions.hpp"
+#include "pipeline/safety_zone.hpp"
 #include "pipeline/shot_layout.hpp"
 #include "pipeline/tool_pose.hpp"
 #include "pipeline/ur5_kinematics.hpp"
@@ -45,6 +46,9 @@ struct PlannedShot {
   std::string unreachable;       ///< why, when unreachable
   double beamTilt = 0;           ///< rad, the beam's angle off the normal (0 unless that was unreachable)
   int row = 0;
+  /// The zone the tool's TOF sensors would read at this pose over the planned cloud (annotateShotZones,
+  /// shot_zones.hpp); empty until predicted. Anything but Operation means the laser would be inhibited.
+  std::optional<SafetyZone> tofZone;
 };
 
 struct RegionPlan {
@@ -53,12 +57,13 @@ struct RegionPlan {
   std::optional<Error> error;      ///< the region could not be planned
   std::vector<PlannedShot> shots;  ///< in S order
   std::size_t unreachable = 0;
-  std::size_t tilted = 0;          ///< shots reachable only with the beam tilted off the normal
-  std::size_t droppedAtSeams = 0;  ///< shots removed because a neighbouring region's shot was nearer than a spot
-  CoverageResult coverage;         ///< of this region's points by the plan's shots
-  double pathLength = 0;           ///< m, along the shots in order
-  double maxToolSpeed = 0;         ///< m/s, spot * repetition rate
-  double treatmentTime = 0;        ///< s, shots / repetition rate
+  std::size_t tilted = 0;                ///< shots reachable only with the beam tilted off the normal
+  std::size_t droppedAtSeams = 0;        ///< shots removed because a neighbouring region's shot was nearer than a spot
+  std::size_t outsideOperationZone = 0;  ///< reachable shots whose predicted TOF zone is not Operation
+  CoverageResult coverage;               ///< of this region's points by the plan's shots
+  double pathLength = 0;                 ///< m, along the shots in order
+  double maxToolSpeed = 0;               ///< m/s, spot * repetition rate
+  double treatmentTime = 0;              ///< s, shots / repetition rate
 };
 
 struct ShotPlan {
