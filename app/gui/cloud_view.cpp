@@ -124,8 +124,8 @@ Expected<void> CloudView::frame(render::Window& window, float left, float top, f
   if (m_stillFrames < kFramesToSettle) {
     style.maxPoints = static_cast<std::size_t>(m_movingBudget);
     style.cullBackFacing = true;
+    m_lastMovingDrawn = m_drawable->pointsDrawn(style);
   }
-  if (m_stillFrames < kFramesToSettle) m_lastMovingDrawn = m_drawable->pointsDrawn(style);
   if (auto drawn = m_drawable->draw(view, style); !drawn) return drawn;
   if (!m_overlay) return {};
   render::MeshStyle overlayStyle;

@@ -220,8 +220,11 @@ void Console::updateOverlay() {
   std::size_t visited = 0;
   if (m_dryRun && m_status.name == "dry_run") visited = m_dryRun->visited.load();
   std::optional<std::size_t> tool = m_planStep.advanceAnimation(ImGui::GetIO().DeltaTime);
-  if (!m_planStep.animate && visited > 0 && m_planStep.plan()) {
-    // The tool at the last shot the dry run reached (counted over reachable shots; find it in plan order).
+  // While a dry run moves the robot (and after it, unless the animation is on), the tool is drawn where
+  // the robot is: at the last shot the dry run reached (counted over reachable shots; found in plan order).
+  const bool followRobot = m_dryRun && m_status.name == "dry_run" && (m_status.running || !m_planStep.animate);
+  if (followRobot) tool.reset();
+  if (followRobot && visited > 0 && m_planStep.plan()) {
     std::size_t reachable = 0, index = 0;
     for (const RegionPlan& r : m_planStep.plan()->regions) {
       for (const PlannedShot& shot : r.shots) {
