@@ -35,6 +35,7 @@ add_library(skinlaser_pipeline
   src/surface_lattice.cpp
   src/rim_chain.cpp
   src/shot_layout.cpp
+  src/shot_relaxation.cpp
   src/shot_plan.cpp
   src/json_geometry.cpp
   src/plan_json.cpp

@@ -13,6 +13,7 @@
 #include "pipeline/surface_distance.hpp"
 #include "region_raster.hpp"
 #include "rim_chain.hpp"
+#include "shot_relaxation.hpp"
 #include "spacing_grid.hpp"
 #include "surface_lattice.hpp"
 
@@ -188,6 +189,8 @@ bool siteAccepted(const RegionFrame& frame, const RegionRaster& raster, const Sp
                   const LatticeSite& site, double step, double r, const DiskPattern& disk, bool disksInside) {
   if (placed.anyWithin(site.x, step)) return false;
   if (!disksInside) return raster.onRegion(site.s, site.t);
+  // Nothing off the selection within the radius (and a cell): the disk fits, whatever its normal.
+  if (raster.onRegion(site.s, site.t) && raster.selectionEdgeDistance(site.s, site.t) >= r + raster.cell()) return true;
   return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r, disk);
 }
 
@@ -275,6 +278,38 @@ class RowJoiner {
   double m_step;
   std::unordered_map<std::int64_t, std::vector<Placed>> m_hash;
 };
+
+/// Puts a site into the row of the site nearest to it (the first row when there is none), next to that
+/// site on the side that lengthens the row's path least.
+void joinInPlace(std::vector<std::vector<LatticeSite>>& rows, const LatticeSite& q) {
+  std::size_t bestRow = 0, bestAt = 0;
+  double bestD = std::numeric_limits<double>::infinity();
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    for (std::size_t i = 0; i < rows[r].size(); ++i) {
+      const double d = (rows[r][i].x - q.x).squaredNorm();
+      if (d < bestD) {
+        bestD = d;
+        bestRow = r;
+        bestAt = i;
+      }
+    }
+  }
+  if (rows.empty()) rows.emplace_back();
+  std::vector<LatticeSite>& row = rows[bestRow];
+  if (row.empty()) {
+    row.push_back(q);
+    return;
+  }
+  // Inserting between a and b lengthens the path by |a q| + |q b| - |a b| (an end: by |a q|).
+  auto added = [&](std::size_t at) {  // q goes before row[at]
+    const double before = at > 0 ? (row[at - 1].x - q.x).norm() : 0.0;
+    const double after = at < row.size() ? (row[at].x - q.x).norm() : 0.0;
+    const double joined = at > 0 && at < row.size() ? (row[at - 1].x - row[at].x).norm() : 0.0;
+    return before + after - joined;
+  };
+  const std::size_t at = added(bestAt) <= added(bestAt + 1) ? bestAt : bestAt + 1;
+  row.insert(row.begin() + static_cast<std::ptrdiff_t>(at), q);
+}
 
 /// Disks that fit where the lattice left room (along ragged edges, at the lattice's defects): candidates on
 /// a sub-grid of the region (an eighth of a step), nearest the region's edge first, each taken if its disk
@@ -573,8 +608,8 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   struct Oriented {
     double angle = 0;
     Candidate lattice;
-    std::size_t gapShots = 0, rimShots = 0;
-    std::size_t total() const { return lattice.accepted + gapShots + rimShots; }
+    std::size_t gapShots = 0, rimShots = 0, relaxedShots = 0;
+    std::size_t total() const { return lattice.accepted + gapShots + rimShots + relaxedShots; }
   };
   const double step = spot * (1.0 + params.spacingMargin);
   // The hexagonal layout also tries a chain of disks along the rim (rim_chain.hpp), the lattice filling
@@ -632,6 +667,20 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     Oriented o = layout(chosen->angle, true);
     if (o.total() > chosen->total()) chosen = std::move(o);
   }
+  if (params.pattern == ShotPattern::Hex && params.relax) {
+    std::vector<LatticeSite*> sites;
+    for (std::vector<LatticeSite>& row : chosen->lattice.rows) {
+      for (LatticeSite& site : row) sites.push_back(&site);
+    }
+    auto accept = [&](const LatticeSite& site) {
+      return siteAccepted(frame, raster, placed, site, step, 0.5 * spot, disk, params.disksInside);
+    };
+    detail::RelaxationParams rp;
+    rp.step = step;
+    const std::vector<LatticeSite> added = detail::relaxAndInsert(frame, raster, prepared.fits, sites, accept, rp);
+    for (const LatticeSite& q : added) joinInPlace(chosen->lattice.rows, q);
+    chosen->relaxedShots = added.size();
+  }
   const Oriented* best = &*chosen;
   out.rowDirection = (std::cos(best->angle) * frame.a + std::sin(best->angle) * frame.b).normalized();
   out.stackDirection = frame.n.cross(out.rowDirection);
@@ -641,6 +690,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
 
   out.gapShots = best->gapShots;
   out.rimShots = best->rimShots;
+  out.relaxedShots = best->relaxedShots;
 
   // S order; normals from the averaging kernel; no two disks nearer than a spot along the surface.
   const double minDistance = spot * (1.0 - 1e-9);

@@ -1,5 +1,6 @@
 // Shot layouts: the paper's flat 47 x 47 mm patch with a 4 mm spot (s-path 121 shots / 68.8 %, hex 143 /
-// 81.3 %, no overlap), S order, a curved patch, a concave region and bad inputs.
+// 81.3 %, no overlap), S order, a curved patch, a concave region, a narrow band (the rim chain, shots
+// giving way around holes) and bad inputs.
 #include "pipeline/shot_layout.hpp"
 
 #include <gtest/gtest.h>
@@ -223,24 +224,49 @@ TEST(ShotLayout, AScanVoxelSparserThanTheSpotStillGivesTheWholeLattice) {
   EXPECT_LT(c->overlapFraction, 1e-4);
 }
 
-TEST(ShotLayout, ANarrowCurvedBandGetsAChainAlongItsRim) {
-  // A flat half annulus 9 mm wide (radii 16 and 25 mm), like an upper lip: two spots and a bit across, its
-  // edges curved. The rest of the 60 x 60 mm square bounds it.
-  const double step = 0.00025, r0 = 0.016, r1 = 0.025;
+namespace {
+
+/// A flat half annulus 9 mm wide (radii 16 and 25 mm), like an upper lip: two spots and a bit across, its
+/// edges curved. The rest of the 60 x 60 mm square bounds it.
+struct Band {
+  static constexpr double r0 = 0.016, r1 = 0.025;
   std::vector<SurfacePoint> band, around;
   std::vector<double> areas;
-  for (double x = -0.03 + step / 2; x < 0.03; x += step) {
-    for (double y = -0.005 + step / 2; y < 0.03; y += step) {
-      const double r = std::hypot(x, y);
-      const bool inBand = y >= 0 && r >= r0 && r <= r1;
-      (inBand ? band : around).push_back(point({x, y, 0}, Eigen::Vector3d::UnitZ()));
-      if (inBand) areas.push_back(step * step);
+  Band() {
+    const double step = 0.00025;
+    for (double x = -0.03 + step / 2; x < 0.03; x += step) {
+      for (double y = -0.005 + step / 2; y < 0.03; y += step) {
+        const double r = std::hypot(x, y);
+        const bool inBand = y >= 0 && r >= r0 && r <= r1;
+        (inBand ? band : around).push_back(point({x, y, 0}, Eigen::Vector3d::UnitZ()));
+        if (inBand) areas.push_back(step * step);
+      }
     }
   }
+  void expectInside(const RegionShotLayout& layout) const {
+    for (const LayoutShot& s : layout.shots) {  // every disk inside the band
+      const double r = std::hypot(s.position.x(), s.position.y());
+      EXPECT_GE(r, r0 + 0.002 - 4e-4) << s.position.transpose();
+      EXPECT_LE(r, r1 - 0.002 + 4e-4) << s.position.transpose();
+      EXPECT_GE(s.position.y(), 0.002 - 4e-4) << s.position.transpose();
+    }
+  }
+};
+
+}  // namespace
+
+TEST(ShotLayout, ANarrowCurvedBandGetsAChainAlongItsRim) {
+  const Band b0;
+  const auto& band = b0.band;
+  const auto& around = b0.around;
+  const auto& areas = b0.areas;
   ShotLayoutParams lattice;
   lattice.rimChain = false;
+  lattice.relax = false;
+  ShotLayoutParams rim;
+  rim.relax = false;
   auto without = layoutShots(band, around, lattice);
-  auto with = layoutShots(band, around, {});
+  auto with = layoutShots(band, around, rim);
   ASSERT_TRUE(without && with);
   auto scored = [&](const RegionShotLayout& l) {
     auto c = evaluateCoverage(band, disks(l), {0.004}, areas);
@@ -254,12 +280,7 @@ TEST(ShotLayout, ANarrowCurvedBandGetsAChainAlongItsRim) {
   EXPECT_GT(with->shots.size(), without->shots.size() + 2);
   EXPECT_GT(b.coveredFraction, a.coveredFraction + 0.03);
   EXPECT_EQ(b.overlapFraction, 0.0);
-  for (const LayoutShot& s : with->shots) {  // every disk inside the band
-    const double r = std::hypot(s.position.x(), s.position.y());
-    EXPECT_GE(r, r0 + 0.002 - 4e-4) << s.position.transpose();
-    EXPECT_LE(r, r1 - 0.002 + 4e-4) << s.position.transpose();
-    EXPECT_GE(s.position.y(), 0.002 - 4e-4) << s.position.transpose();
-  }
+  b0.expectInside(*with);
   // Each edge's chain is visited along it: every move to the next shot is a spot (the chain's step), but
   // one from the outer edge to the inner.
   std::size_t longer = 0;
@@ -267,4 +288,34 @@ TEST(ShotLayout, ANarrowCurvedBandGetsAChainAlongItsRim) {
     if ((with->shots[k].position - with->shots[k - 1].position).norm() > 0.0045) ++longer;
   }
   EXPECT_LE(longer, 1u);
+}
+
+TEST(ShotLayout, AHoleNearlyASpotWideGetsAShotWhenTheShotsAroundGiveWay) {
+  // The lattice alone on the band (no rim chain) leaves holes along the curved edges; with the shots
+  // around them giving way a little, more disks fit, still inside the band and a spot apart.
+  const Band b;
+  ShotLayoutParams fixed;
+  fixed.rimChain = false;
+  fixed.relax = false;
+  ShotLayoutParams relaxed = fixed;
+  relaxed.relax = true;
+  auto before = layoutShots(b.band, b.around, fixed);
+  auto after = layoutShots(b.band, b.around, relaxed);
+  ASSERT_TRUE(before && after);
+  std::printf("band, lattice only: %zu shots | relaxed %zu (%zu added)\n", before->shots.size(), after->shots.size(),
+              after->relaxedShots);
+  EXPECT_EQ(before->relaxedShots, 0u);
+  EXPECT_GE(after->relaxedShots, 2u);
+  EXPECT_GE(after->shots.size(), before->shots.size() + 2);
+  b.expectInside(*after);
+  for (std::size_t i = 0; i < after->shots.size(); ++i) {
+    for (std::size_t j = i + 1; j < after->shots.size(); ++j) {
+      EXPECT_GE((after->shots[i].position - after->shots[j].position).norm(), 0.004) << i << " " << j;
+    }
+  }
+  auto c = evaluateCoverage(b.band, disks(*after), {0.004}, b.areas);
+  auto c0 = evaluateCoverage(b.band, disks(*before), {0.004}, b.areas);
+  ASSERT_TRUE(c && c0);
+  EXPECT_EQ(c->overlapFraction, 0.0);
+  EXPECT_GT(c->coveredFraction, c0->coveredFraction + 0.03);
 }

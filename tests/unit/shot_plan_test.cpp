@@ -134,20 +134,15 @@ TEST(ShotPlan, SevenRegionsOfTheBuiltinHeadPlannedTogether) {
   expectSoundPlan(h, *hex, "hex");
   expectSoundPlan(h, *square, "s-path");
   report(*hex, *square, "own regions");
-  // The hexagonal layout beats the paper's on every region but the upper lip, a strip two or three spots
-  // tall where both fit the same number of shots (measured 20 and 20; their Phi then differs by where the
-  // disks sit against the region's ragged edge: 0.448 vs 0.474).
+  // The hexagonal layout covers at least 1.12 times what the paper's does on every region (measured 1.12
+  // on the forehead to 1.21 on the nose, the shots around holes giving way).
   for (std::size_t i = 0; i < 7; ++i) {
-    if (hex->regions[i].region == FaceRegion::UpperLip) {
-      EXPECT_GE(hex->regions[i].shots.size(), square->regions[i].shots.size());
-      EXPECT_GT(hex->regions[i].coverage.coveredFraction, 0.9 * square->regions[i].coverage.coveredFraction);
-    } else {
-      EXPECT_GT(hex->regions[i].coverage.coveredFraction, 1.05 * square->regions[i].coverage.coveredFraction)
-          << hex->regions[i].name;
-    }
+    EXPECT_GE(hex->regions[i].shots.size(), square->regions[i].shots.size());
+    EXPECT_GT(hex->regions[i].coverage.coveredFraction, 1.11 * square->regions[i].coverage.coveredFraction)
+        << hex->regions[i].name;
   }
-  EXPECT_GT(hex->coverage.coveredFraction, 1.1 * square->coverage.coveredFraction);
-  EXPECT_GT(hex->coverage.coveredFraction, 0.69);
+  EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
+  EXPECT_GT(hex->coverage.coveredFraction, 0.72);
   dumpPlan(h, *hex, "shot_plan_builtin.ply");
 }
 
@@ -160,8 +155,8 @@ TEST(ShotPlan, DisksCrossingSeamsCoverMoreAndStillNeverOverlap) {
   expectSoundPlan(h, *hex, "hex across seams");
   report(*hex, *square, "across seams");
   EXPECT_GT(hex->coverage.coveredFraction, own->coverage.coveredFraction + 0.01);
-  EXPECT_GT(hex->coverage.coveredFraction, 1.1 * square->coverage.coveredFraction);
-  EXPECT_GT(hex->coverage.coveredFraction, 0.72);
+  EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
+  EXPECT_GT(hex->coverage.coveredFraction, 0.745);  // measured 0.752
   // Disks may reach over a seam into another treated region, never off the treated skin.
   std::vector<Eigen::Vector3d> untreated;
   for (std::size_t k = 0; k < h.points.size(); ++k) {

@@ -53,6 +53,9 @@ struct ShotLayoutParams {
   /// Hexagonal layout: also try a chain of disks that each touch the region's edge and their neighbour,
   /// the lattice filling the rest, and keep it where it holds more shots.
   bool rimChain = true;
+  /// Hexagonal layout: then add a disk where a hole is nearly a spot wide, the shots around it giving way
+  /// (each moves by at most a fraction of a spot; shot_relaxation.hpp).
+  bool relax = true;
 };
 
 struct LayoutShot {
@@ -72,6 +75,7 @@ struct RegionShotLayout {
   std::size_t rejectedOffSkin = 0;  ///< sites with no sampled skin under them, or skin facing away
   std::size_t gapShots = 0;         ///< shots added off the lattice where a disk still fitted
   std::size_t rimShots = 0;         ///< shots of the chain along the region's rim
+  std::size_t relaxedShots = 0;     ///< shots added where the shots around a hole gave way
   double pointSpacing = 0;          ///< m, median nearest-neighbour distance of the region's points
   double holeRadius = 0;            ///< m, sampling holes closed in the region's raster
   double area = 0;                  ///< m^2, the region's raster area projected on its plane

@@ -1,0 +1,268 @@
+#include "shot_relaxation.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <deque>
+#include <numbers>
+
+namespace skinlaser::detail {
+
+namespace {
+
+/// Site indices binned on a grid over the region's (s, t) plane. Projected distances never exceed 3D ones,
+/// so the bins within d of a point hold every site within d of it in 3D.
+class SiteBins {
+ public:
+  SiteBins(const RegionRaster& raster, double bin)
+      : m_bin(bin),
+        m_s0(raster.sBegin()),
+        m_t0(raster.tBegin()),
+        m_cols(std::max(1, static_cast<int>(std::ceil((raster.sEnd() - m_s0) / bin)))),
+        m_rows(std::max(1, static_cast<int>(std::ceil((raster.tEnd() - m_t0) / bin)))),
+        m_bins(static_cast<std::size_t>(m_cols) * static_cast<std::size_t>(m_rows)) {}
+  void insert(int i, const LatticeSite& q) { m_bins[binOf(q)].push_back(i); }
+  void erase(int i, const LatticeSite& q) {
+    std::vector<int>& v = m_bins[binOf(q)];
+    v.erase(std::find(v.begin(), v.end(), i));
+  }
+  template <class F>
+  void forEachNear(const LatticeSite& q, double reach, F&& f) const {
+    const int n = static_cast<int>(std::ceil(reach / m_bin));
+    const int c0 = col(q.s), r0 = row(q.t);
+    for (int r = std::max(0, r0 - n); r <= std::min(m_rows - 1, r0 + n); ++r) {
+      for (int c = std::max(0, c0 - n); c <= std::min(m_cols - 1, c0 + n); ++c) {
+        for (const int k :
+             m_bins[static_cast<std::size_t>(r) * static_cast<std::size_t>(m_cols) + static_cast<std::size_t>(c)]) {
+          f(k);
+        }
+      }
+    }
+  }
+
+ private:
+  int col(double s) const { return std::clamp(static_cast<int>(std::floor((s - m_s0) / m_bin)), 0, m_cols - 1); }
+  int row(double t) const { return std::clamp(static_cast<int>(std::floor((t - m_t0) / m_bin)), 0, m_rows - 1); }
+  std::size_t binOf(const LatticeSite& q) const {
+    return static_cast<std::size_t>(row(q.t)) * static_cast<std::size_t>(m_cols) + static_cast<std::size_t>(col(q.s));
+  }
+  double m_bin, m_s0, m_t0;
+  int m_cols, m_rows;
+  std::vector<std::vector<int>> m_bins;
+};
+
+struct Hole {
+  LatticeSite site;
+  double clearance = 0;  ///< m, 3D distance to the nearest site (capped at one step)
+  bool alive = true;
+};
+
+class Relaxer {
+ public:
+  Relaxer(const RegionFrame& frame, const RegionRaster& raster, std::vector<LatticeSite> sites,
+          const std::function<bool(const LatticeSite&)>& accept, const RelaxationParams& params)
+      : m_frame(frame),
+        m_raster(raster),
+        m_sites(std::move(sites)),
+        m_accept(accept),
+        m_params(params),
+        m_hash(raster, params.step),
+        m_movable(m_sites.size(), 0) {
+    for (std::size_t i = 0; i < m_sites.size(); ++i) m_hash.insert(static_cast<int>(i), m_sites[i]);
+  }
+
+  const std::vector<LatticeSite>& sites() const { return m_sites; }
+
+  /// m, distance from q to its nearest site, capped at one step.
+  double clearance(const LatticeSite& q) const {
+    double best = m_params.step;
+    m_hash.forEachNear(q, m_params.step, [&](int k) { best = std::min(best, (m_sites[k].x - q.x).norm()); });
+    return best;
+  }
+
+  void add(const LatticeSite& q) {
+    m_sites.push_back(q);
+    m_movable.push_back(0);
+    m_hash.insert(static_cast<int>(m_sites.size() - 1), q);
+  }
+
+  /// Puts a site at q and relaxes the sites around it; false (nothing changed) when no room was made.
+  bool insertRelaxed(const LatticeSite& q) {
+    add(q);
+    const int fresh = static_cast<int>(m_sites.size() - 1);
+    std::vector<int> group;
+    const double reach = m_params.neighbourhood * m_params.step;
+    m_hash.forEachNear(q, reach, [&](int k) {
+      if ((m_sites[k].x - q.x).norm() <= reach) group.push_back(k);
+    });
+    std::sort(group.begin(), group.end(), [&](int a, int b) {
+      const double da = (m_sites[a].x - q.x).squaredNorm(), db = (m_sites[b].x - q.x).squaredNorm();
+      return da < db || (da == db && a < b);
+    });
+    std::vector<LatticeSite> before;
+    for (const int k : group) {
+      before.push_back(m_sites[k]);
+      m_movable[k] = 1;
+    }
+    // Only sites that overlap another are moved: a queue, seeded with the new site, of the movable sites
+    // whose overlap a move may have changed.
+    std::vector<std::uint8_t> queued(m_sites.size(), 0);
+    std::deque<int> queue{fresh};
+    queued[fresh] = 1;
+    std::size_t budget = static_cast<std::size_t>(m_params.iterations) * group.size();
+    while (!queue.empty() && budget > 0) {
+      --budget;
+      const int k = queue.front();
+      queue.pop_front();
+      queued[k] = 0;
+      if (relaxOne(k)) continue;
+      bool stillOverlaps = false;
+      m_hash.forEachNear(m_sites[k], m_params.step, [&](int j) {
+        if (j == k || (m_sites[j].x - m_sites[k].x).norm() >= m_params.step * (1 - 1e-9)) return;
+        stillOverlaps = true;
+        if (m_movable[j] && !queued[j]) {
+          queued[j] = 1;
+          queue.push_back(j);
+        }
+      });
+      if (stillOverlaps && !queued[k]) {
+        queued[k] = 1;
+        queue.push_back(k);
+      }
+    }
+    bool clean = queue.empty();
+    if (clean) {
+      for (const int k : group) clean = clean && overlapPush(k).isZero();
+    }
+    for (const int k : group) m_movable[k] = 0;
+    if (clean) return true;
+    for (std::size_t g = 0; g < group.size(); ++g) move(group[g], before[g]);
+    m_hash.erase(fresh, m_sites[fresh]);
+    m_sites.pop_back();
+    m_movable.pop_back();
+    return false;
+  }
+
+ private:
+  /// The push (3D) that would take site k clear of the sites nearer than a step: half the overlap with a
+  /// movable one, the whole overlap with one that stays put.
+  Eigen::Vector3d overlapPush(int k) const {
+    const double step = m_params.step;
+    Eigen::Vector3d push = Eigen::Vector3d::Zero();
+    const LatticeSite& q = m_sites[k];
+    m_hash.forEachNear(q, step, [&](int j) {
+      if (j == k) return;
+      const Eigen::Vector3d d = q.x - m_sites[j].x;
+      const double dist = d.norm();
+      if (dist >= step * (1 - 1e-9)) return;
+      const Eigen::Vector3d dir = dist > 1e-12 ? Eigen::Vector3d(d / dist) : m_frame.a;
+      push += (m_movable[j] ? 0.5 * m_params.overRelaxation : 1.0) * (step * (1 + m_params.overshoot) - dist) * dir;
+    });
+    return push;
+  }
+
+  /// One relaxation move of site k; true when it had nothing to move away from. A site held back by the
+  /// region's edge or a shot placed before slides along it: the push turned by up to 60 degrees (and
+  /// shortened by the cosine), then halved.
+  bool relaxOne(int k) {
+    const Eigen::Vector3d push = overlapPush(k);
+    if (push.isZero()) return true;
+    const Eigen::Vector2d d(push.dot(m_frame.a), push.dot(m_frame.b));
+    static const std::array<Eigen::Matrix2d, 5> turns = [] {
+      std::array<Eigen::Matrix2d, 5> out;
+      const std::array<double, 5> deg{0.0, 30.0, -30.0, 60.0, -60.0};
+      for (std::size_t i = 0; i < deg.size(); ++i) {
+        const double a = deg[i] * std::numbers::pi / 180;
+        out[i] = std::cos(a) * Eigen::Rotation2Dd(a).toRotationMatrix();
+      }
+      return out;
+    }();
+    for (const double scale : {1.0, 0.5}) {
+      for (const Eigen::Matrix2d& turn : turns) {
+        const Eigen::Vector2d m = scale * (turn * d);
+        const double s = m_sites[k].s + m.x(), t = m_sites[k].t + m.y();
+        const LatticeSite q{s, t, m_frame.toWorld(s, t, m_raster.height(s, t))};
+        if (!m_accept(q)) continue;
+        move(k, q);
+        return false;
+      }
+    }
+    return false;
+  }
+
+  void move(int k, const LatticeSite& q) {
+    m_hash.erase(k, m_sites[k]);
+    m_sites[k] = q;
+    m_hash.insert(k, q);
+  }
+
+  const RegionFrame& m_frame;
+  const RegionRaster& m_raster;
+  std::vector<LatticeSite> m_sites;
+  const std::function<bool(const LatticeSite&)>& m_accept;
+  RelaxationParams m_params;
+  SiteBins m_hash;
+  std::vector<std::uint8_t> m_movable;
+};
+
+}  // namespace
+
+std::vector<LatticeSite> relaxAndInsert(const RegionFrame& frame, const RegionRaster& raster,
+                                        const std::vector<std::uint8_t>& fits, std::vector<LatticeSite*>& sites,
+                                        const std::function<bool(const LatticeSite&)>& accept,
+                                        const RelaxationParams& params) {
+  const std::size_t original = sites.size();
+  std::vector<LatticeSite> start;
+  start.reserve(original);
+  for (const LatticeSite* s : sites) start.push_back(*s);
+  Relaxer relaxer(frame, raster, std::move(start), accept, params);
+
+  // Candidate holes: admissible cells about a quarter of a step apart.
+  std::vector<Hole> holes;
+  const int stride = std::max(1, static_cast<int>(std::lround(0.25 * params.step / raster.cell())));
+  for (int row = stride / 2; row < raster.rows(); row += stride) {
+    for (int col = stride / 2; col < raster.cols(); col += stride) {
+      const std::size_t k =
+          static_cast<std::size_t>(row) * static_cast<std::size_t>(raster.cols()) + static_cast<std::size_t>(col);
+      if (!fits[k]) continue;
+      const double s = raster.cellS(k), t = raster.cellT(k);
+      Hole h{{s, t, frame.toWorld(s, t, raster.height(s, t))}};
+      if (!accept(h.site)) continue;
+      h.clearance = relaxer.clearance(h.site);
+      holes.push_back(h);
+    }
+  }
+  const double smallest = params.smallestHole * params.step;
+  int failed = 0;
+  while (failed < params.failedHoles) {
+    Hole* best = nullptr;
+    for (Hole& h : holes) {
+      if (h.alive && h.clearance >= smallest && (!best || h.clearance > best->clearance)) best = &h;
+    }
+    if (!best) break;
+    const LatticeSite q = best->site;
+    bool changed = true;
+    if (best->clearance >= params.step * (1 - 1e-9)) {
+      relaxer.add(q);
+    } else if (!relaxer.insertRelaxed(q)) {
+      ++failed;
+      changed = false;
+      for (Hole& h : holes) {
+        if (std::hypot(h.site.s - q.s, h.site.t - q.t) < 0.25 * params.step) h.alive = false;
+      }
+    }
+    if (changed) {
+      // Sites within the neighbourhood moved: the holes they can reach have a new clearance.
+      const double reach = (params.neighbourhood + 1.5) * params.step;
+      for (Hole& h : holes) {
+        if (h.alive && (h.site.x - q.x).norm() <= reach) h.clearance = relaxer.clearance(h.site);
+      }
+    }
+  }
+  const std::vector<LatticeSite>& out = relaxer.sites();
+  for (std::size_t i = 0; i < original; ++i) *sites[i] = out[i];
+  return {out.begin() + static_cast<std::ptrdiff_t>(original), out.end()};
+}
+
+}  // namespace skinlaser::detail
