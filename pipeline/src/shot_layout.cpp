@@ -14,6 +14,7 @@
 #include "region_raster.hpp"
 #include "rim_chain.hpp"
 #include "shot_relaxation.hpp"
+#include "site_bins.hpp"
 #include "spacing_grid.hpp"
 #include "surface_lattice.hpp"
 
@@ -185,14 +186,45 @@ std::vector<std::uint8_t> acceptanceMap(const RegionFrame& frame, const RegionRa
 
 /// A site may be shot: a step clear of the shots placed before, and its disk on the region (with
 /// disksInside off: its centre).
-bool siteAccepted(const RegionFrame& frame, const RegionRaster& raster, const SpacingGrid& placed,
-                  const LatticeSite& site, double step, double r, const DiskPattern& disk, bool disksInside) {
-  if (placed.anyWithin(site.x, step)) return false;
+bool diskAccepted(const RegionFrame& frame, const RegionRaster& raster, const LatticeSite& site, double r,
+                  const DiskPattern& disk, bool disksInside) {
   if (!disksInside) return raster.onRegion(site.s, site.t);
   // Nothing off the selection within the radius (and a cell): the disk fits, whatever its normal.
   if (raster.onRegion(site.s, site.t) && raster.selectionEdgeDistance(site.s, site.t) >= r + raster.cell()) return true;
   return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r, disk);
 }
+
+bool siteAccepted(const RegionFrame& frame, const RegionRaster& raster, const SpacingGrid& placed,
+                  const LatticeSite& site, double step, double r, const DiskPattern& disk, bool disksInside) {
+  return !placed.anyWithin(site.x, step) && diskAccepted(frame, raster, site, r, disk, disksInside);
+}
+
+/// The shots placed before that lie near the region, binned on its plane: the spacing test of the
+/// relaxation's many tries (a cheaper lookup than the 3D hash's).
+class PlacedNearby {
+ public:
+  PlacedNearby(const RegionFrame& frame, const RegionRaster& raster, std::span<const LayoutShot> placed, double step)
+      : m_bins(raster, step) {
+    for (const LayoutShot& p : placed) {
+      const Eigen::Vector3d l = frame.toLocal(p.position);
+      if (l.x() < raster.sBegin() - step || l.x() > raster.sEnd() + step || l.y() < raster.tBegin() - step ||
+          l.y() > raster.tEnd() + step) {
+        continue;  // farther than a step from every site on the raster
+      }
+      m_bins.insert(static_cast<int>(m_x.size()), l.x(), l.y());
+      m_x.push_back(p.position);
+    }
+  }
+  bool anyWithin(const LatticeSite& q, double d) const {
+    bool hit = false;
+    m_bins.forEachNear(q.s, q.t, d, [&](int k) { hit = hit || (m_x[k] - q.x).squaredNorm() < d * d; });
+    return hit;
+  }
+
+ private:
+  detail::SiteBins m_bins;
+  std::vector<Eigen::Vector3d> m_x;
+};
 
 struct Candidate {
   std::vector<std::vector<LatticeSite>> rows;  ///< the accepted sites per lattice row
@@ -672,8 +704,9 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     for (std::vector<LatticeSite>& row : chosen->lattice.rows) {
       for (LatticeSite& site : row) sites.push_back(&site);
     }
+    const PlacedNearby nearby(frame, raster, around.placed, step);
     auto accept = [&](const LatticeSite& site) {
-      return siteAccepted(frame, raster, placed, site, step, 0.5 * spot, disk, params.disksInside);
+      return !nearby.anyWithin(site, step) && diskAccepted(frame, raster, site, 0.5 * spot, disk, params.disksInside);
     };
     detail::RelaxationParams rp;
     rp.step = step;

@@ -5,57 +5,31 @@
 #include <array>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <numbers>
+#include <queue>
+
+#include "site_bins.hpp"
 
 namespace skinlaser::detail {
 
 namespace {
 
-/// Site indices binned on a grid over the region's (s, t) plane. Projected distances never exceed 3D ones,
-/// so the bins within d of a point hold every site within d of it in 3D.
-class SiteBins {
- public:
-  SiteBins(const RegionRaster& raster, double bin)
-      : m_bin(bin),
-        m_s0(raster.sBegin()),
-        m_t0(raster.tBegin()),
-        m_cols(std::max(1, static_cast<int>(std::ceil((raster.sEnd() - m_s0) / bin)))),
-        m_rows(std::max(1, static_cast<int>(std::ceil((raster.tEnd() - m_t0) / bin)))),
-        m_bins(static_cast<std::size_t>(m_cols) * static_cast<std::size_t>(m_rows)) {}
-  void insert(int i, const LatticeSite& q) { m_bins[binOf(q)].push_back(i); }
-  void erase(int i, const LatticeSite& q) {
-    std::vector<int>& v = m_bins[binOf(q)];
-    v.erase(std::find(v.begin(), v.end(), i));
-  }
-  template <class F>
-  void forEachNear(const LatticeSite& q, double reach, F&& f) const {
-    const int n = static_cast<int>(std::ceil(reach / m_bin));
-    const int c0 = col(q.s), r0 = row(q.t);
-    for (int r = std::max(0, r0 - n); r <= std::min(m_rows - 1, r0 + n); ++r) {
-      for (int c = std::max(0, c0 - n); c <= std::min(m_cols - 1, c0 + n); ++c) {
-        for (const int k :
-             m_bins[static_cast<std::size_t>(r) * static_cast<std::size_t>(m_cols) + static_cast<std::size_t>(c)]) {
-          f(k);
-        }
-      }
-    }
-  }
-
- private:
-  int col(double s) const { return std::clamp(static_cast<int>(std::floor((s - m_s0) / m_bin)), 0, m_cols - 1); }
-  int row(double t) const { return std::clamp(static_cast<int>(std::floor((t - m_t0) / m_bin)), 0, m_rows - 1); }
-  std::size_t binOf(const LatticeSite& q) const {
-    return static_cast<std::size_t>(row(q.t)) * static_cast<std::size_t>(m_cols) + static_cast<std::size_t>(col(q.s));
-  }
-  double m_bin, m_s0, m_t0;
-  int m_cols, m_rows;
-  std::vector<std::vector<int>> m_bins;
-};
-
 struct Hole {
   LatticeSite site;
   double clearance = 0;  ///< m, 3D distance to the nearest site (capped at one step)
   bool alive = true;
+  int version = 0;  ///< bumped when the clearance changes (older entries of the queue are stale)
+};
+
+/// An entry of the holes' priority queue: the largest clearance first, then the lowest index.
+struct HoleEntry {
+  double clearance;
+  std::size_t index;
+  int version;
+  bool operator<(const HoleEntry& o) const {
+    return clearance < o.clearance || (clearance == o.clearance && index > o.index);
+  }
 };
 
 class Relaxer {
@@ -69,7 +43,7 @@ class Relaxer {
         m_params(params),
         m_hash(raster, params.step),
         m_movable(m_sites.size(), 0) {
-    for (std::size_t i = 0; i < m_sites.size(); ++i) m_hash.insert(static_cast<int>(i), m_sites[i]);
+    for (std::size_t i = 0; i < m_sites.size(); ++i) m_hash.insert(static_cast<int>(i), m_sites[i].s, m_sites[i].t);
   }
 
   const std::vector<LatticeSite>& sites() const { return m_sites; }
@@ -77,14 +51,29 @@ class Relaxer {
   /// m, distance from q to its nearest site, capped at one step.
   double clearance(const LatticeSite& q) const {
     double best = m_params.step;
-    m_hash.forEachNear(q, m_params.step, [&](int k) { best = std::min(best, (m_sites[k].x - q.x).norm()); });
+    m_hash.forEachNear(q.s, q.t, m_params.step, [&](int k) { best = std::min(best, (m_sites[k].x - q.x).norm()); });
     return best;
   }
+
+  /// The (s, t) box of the sites the last successful insertRelaxed moved (before and after) and put.
+  struct Box {
+    double s0 = std::numeric_limits<double>::infinity(), s1 = -s0, t0 = s0, t1 = -s0;
+    void extend(const LatticeSite& q) {
+      s0 = std::min(s0, q.s);
+      s1 = std::max(s1, q.s);
+      t0 = std::min(t0, q.t);
+      t1 = std::max(t1, q.t);
+    }
+    bool near(const LatticeSite& q, double d) const {
+      return q.s >= s0 - d && q.s <= s1 + d && q.t >= t0 - d && q.t <= t1 + d;
+    }
+  };
+  const Box& changed() const { return m_changed; }
 
   void add(const LatticeSite& q) {
     m_sites.push_back(q);
     m_movable.push_back(0);
-    m_hash.insert(static_cast<int>(m_sites.size() - 1), q);
+    m_hash.insert(static_cast<int>(m_sites.size() - 1), q.s, q.t);
   }
 
   /// Puts a site at q and relaxes the sites around it; false (nothing changed) when no room was made.
@@ -93,7 +82,7 @@ class Relaxer {
     const int fresh = static_cast<int>(m_sites.size() - 1);
     std::vector<int> group;
     const double reach = m_params.neighbourhood * m_params.step;
-    m_hash.forEachNear(q, reach, [&](int k) {
+    m_hash.forEachNear(q.s, q.t, reach, [&](int k) {
       if ((m_sites[k].x - q.x).norm() <= reach) group.push_back(k);
     });
     std::sort(group.begin(), group.end(), [&](int a, int b) {
@@ -110,17 +99,27 @@ class Relaxer {
     std::vector<std::uint8_t> queued(m_sites.size(), 0);
     std::deque<int> queue{fresh};
     queued[fresh] = 1;
-    std::size_t budget = static_cast<std::size_t>(m_params.iterations) * group.size();
-    while (!queue.empty() && budget > 0) {
-      --budget;
+    // A site beyond the neighbourhood that a move runs into joins it (up to the largest neighbourhood):
+    // the room is found wherever there is slack.
+    const double farthest = m_params.largestNeighbourhood * m_params.step;
+    std::size_t moves = 0;
+    while (!queue.empty() &&
+           moves <
+               std::min<std::size_t>(m_params.maxMoves, static_cast<std::size_t>(m_params.iterations) * group.size())) {
+      ++moves;
       const int k = queue.front();
       queue.pop_front();
       queued[k] = 0;
       if (relaxOne(k)) continue;
       bool stillOverlaps = false;
-      m_hash.forEachNear(m_sites[k], m_params.step, [&](int j) {
+      m_hash.forEachNear(m_sites[k].s, m_sites[k].t, m_params.step, [&](int j) {
         if (j == k || (m_sites[j].x - m_sites[k].x).norm() >= m_params.step * (1 - 1e-9)) return;
         stillOverlaps = true;
+        if (!m_movable[j] && (m_sites[j].x - q.x).norm() <= farthest) {
+          group.push_back(j);
+          before.push_back(m_sites[j]);
+          m_movable[j] = 1;
+        }
         if (m_movable[j] && !queued[j]) {
           queued[j] = 1;
           queue.push_back(j);
@@ -136,9 +135,18 @@ class Relaxer {
       for (const int k : group) clean = clean && overlapPush(k).isZero();
     }
     for (const int k : group) m_movable[k] = 0;
-    if (clean) return true;
+    if (clean) {
+      m_changed = Box{};
+      for (std::size_t g = 0; g < group.size(); ++g) {
+        if (m_sites[group[g]].x == before[g].x) continue;
+        m_changed.extend(before[g]);
+        m_changed.extend(m_sites[group[g]]);
+      }
+      m_changed.extend(q);
+      return true;
+    }
     for (std::size_t g = 0; g < group.size(); ++g) move(group[g], before[g]);
-    m_hash.erase(fresh, m_sites[fresh]);
+    m_hash.erase(fresh, m_sites[fresh].s, m_sites[fresh].t);
     m_sites.pop_back();
     m_movable.pop_back();
     return false;
@@ -151,7 +159,7 @@ class Relaxer {
     const double step = m_params.step;
     Eigen::Vector3d push = Eigen::Vector3d::Zero();
     const LatticeSite& q = m_sites[k];
-    m_hash.forEachNear(q, step, [&](int j) {
+    m_hash.forEachNear(q.s, q.t, step, [&](int j) {
       if (j == k) return;
       const Eigen::Vector3d d = q.x - m_sites[j].x;
       const double dist = d.norm();
@@ -192,9 +200,9 @@ class Relaxer {
   }
 
   void move(int k, const LatticeSite& q) {
-    m_hash.erase(k, m_sites[k]);
+    m_hash.erase(k, m_sites[k].s, m_sites[k].t);
     m_sites[k] = q;
-    m_hash.insert(k, q);
+    m_hash.insert(k, q.s, q.t);
   }
 
   const RegionFrame& m_frame;
@@ -204,6 +212,7 @@ class Relaxer {
   RelaxationParams m_params;
   SiteBins m_hash;
   std::vector<std::uint8_t> m_movable;
+  Box m_changed;
 };
 
 }  // namespace
@@ -234,18 +243,25 @@ std::vector<LatticeSite> relaxAndInsert(const RegionFrame& frame, const RegionRa
     }
   }
   const double smallest = params.smallestHole * params.step;
+  std::priority_queue<HoleEntry> queue;
+  for (std::size_t i = 0; i < holes.size(); ++i) queue.push({holes[i].clearance, i, 0});
   int failed = 0;
-  while (failed < params.failedHoles) {
-    Hole* best = nullptr;
-    for (Hole& h : holes) {
-      if (h.alive && h.clearance >= smallest && (!best || h.clearance > best->clearance)) best = &h;
-    }
-    if (!best) break;
-    const LatticeSite q = best->site;
+  while (failed < params.failedHoles && !queue.empty()) {
+    const HoleEntry top = queue.top();
+    queue.pop();
+    Hole& best = holes[top.index];
+    if (!best.alive || top.version != best.version) continue;
+    if (best.clearance < smallest) break;
+    const LatticeSite q = best.site;
     bool changed = true;
-    if (best->clearance >= params.step * (1 - 1e-9)) {
+    Relaxer::Box box;
+    if (best.clearance >= params.step * (1 - 1e-9)) {
       relaxer.add(q);
-    } else if (!relaxer.insertRelaxed(q)) {
+      box.extend(q);
+    } else if (relaxer.insertRelaxed(q)) {
+      box = relaxer.changed();
+      failed = 0;
+    } else {
       ++failed;
       changed = false;
       for (Hole& h : holes) {
@@ -253,10 +269,12 @@ std::vector<LatticeSite> relaxAndInsert(const RegionFrame& frame, const RegionRa
       }
     }
     if (changed) {
-      // Sites within the neighbourhood moved: the holes they can reach have a new clearance.
-      const double reach = (params.neighbourhood + 1.5) * params.step;
-      for (Hole& h : holes) {
-        if (h.alive && (h.site.x - q.x).norm() <= reach) h.clearance = relaxer.clearance(h.site);
+      // The holes within a step of where sites went or came from have a new clearance.
+      for (std::size_t i = 0; i < holes.size(); ++i) {
+        Hole& h = holes[i];
+        if (!h.alive || !box.near(h.site, params.step)) continue;
+        h.clearance = relaxer.clearance(h.site);
+        queue.push({h.clearance, i, ++h.version});
       }
     }
   }

@@ -4,15 +4,18 @@
 // and room for another shot often appears when the shots around such a hole give way a little.
 //  - The hole is the admissible point (a cell where a disk fits, clear of shots placed before) farthest
 //    from every site; when it is at least a step from all of them a site is put there outright.
-//  - Otherwise a site is put there and the sites around it (within a few steps) may give way: a queue,
-//    seeded with the new site, of the sites that overlap another (nearer than a step). Each moves, in the
-//    region's parameters, away from its overlapping neighbours: by a share of the overlap with a movable
-//    one and the whole overlap with a site beyond the neighbourhood, which stays put; the neighbours it
-//    now overlaps join the queue. A move that would leave the disk off the region or near a shot placed
-//    before is turned by up to 60 degrees (sliding along the edge), then halved, then dropped.
-//  - When the queue empties the new site stays; if the moves run out the neighbourhood goes back to
+//  - Otherwise a site is put there and the sites around it may give way: a queue, seeded with the new
+//    site, of the sites that overlap another (nearer than a step). Each moves, in the region's
+//    parameters, away from its overlapping neighbours: by a share of the overlap with a movable one and
+//    the whole overlap with one that stays put; the neighbours it now overlaps join the queue. Movable
+//    are the sites within a few steps of the hole, and any site a move runs into up to a larger radius
+//    (the room is found where there is slack: a defect, a ragged edge). A move that would leave the disk
+//    off the region or near a shot placed before is turned by up to 60 degrees (sliding along the
+//    edge), then halved, then dropped.
+//  - When the queue empties the new site stays; if the moves run out everything moved goes back to
 //    where it was and the hole is not tried again.
-// Holes are tried largest first; the result does not depend on the number of threads.
+// Holes are tried largest first, until several in a row found no room; the result does not depend on
+// the number of threads.
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -23,13 +26,15 @@
 namespace skinlaser::detail {
 
 struct RelaxationParams {
-  double step = 0.004;          ///< m, least 3D distance between two sites
-  double smallestHole = 0.6;    ///< holes nearer than this many steps to a site are not tried
-  double neighbourhood = 5.0;   ///< steps: the sites around a hole that may move
-  int iterations = 60;          ///< moves per site of the neighbourhood before a hole is given up
-  double overRelaxation = 1.6;  ///< factor on the share of an overlap between movable sites
-  double overshoot = 0.001;     ///< pushes aim this fraction past a step (fewer moves)
-  int failedHoles = 60;         ///< tries that found no room before the search gives up
+  double step = 0.004;                 ///< m, least 3D distance between two sites
+  double smallestHole = 0.6;           ///< holes nearer than this many steps to a site are not tried
+  double neighbourhood = 3.0;          ///< steps: the sites around a hole that may move
+  double largestNeighbourhood = 15.0;  ///< steps: sites this near that a move runs into may move too
+  int maxMoves = 30000;                ///< moves at most before a hole is given up
+  int iterations = 60;                 ///< moves per site of the neighbourhood before a hole is given up
+  double overRelaxation = 1.6;         ///< factor on the share of an overlap between movable sites
+  double overshoot = 0.001;            ///< pushes aim this fraction past a step (fewer moves)
+  int failedHoles = 20;                ///< tries in a row that found no room before the search gives up
 };
 
 /// `sites`: the layout's sites (moved in place); `fits`: per raster cell, a disk over it is admissible;

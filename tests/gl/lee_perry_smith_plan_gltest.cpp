@@ -110,6 +110,8 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
     // surface there turns sideways out of the arm's reach, gets no shot).
     EXPECT_EQ(h.unreachable, 0u) << h.name;
     EXPECT_LT(h.coverage.overlapFraction, 1e-4) << h.name;
+    // Measured 1.16 (right jaw) to 1.32 (upper lip).
+    EXPECT_GE(h.coverage.coveredFraction, 1.12 * s.coverage.coveredFraction) << h.name;
     std::cout << "Lee Perry-Smith " << h.name << ": hex " << h.shots.size() << " shots Phi "
               << h.coverage.coveredFraction << " | s-path " << s.shots.size() << " Phi " << s.coverage.coveredFraction
               << " | " << h.tilted << " tilted, " << h.unreachable << " unreachable | area " << h.coverage.area * 1e4
@@ -118,8 +120,8 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
   std::cout << "Lee Perry-Smith all seven: hex Phi " << hex->coverage.coveredFraction << ", s-path Phi "
             << square->coverage.coveredFraction << "\n";
   EXPECT_LT(hex->coverage.overlapFraction, 1e-4);
-  EXPECT_GT(hex->coverage.coveredFraction, 1.05 * square->coverage.coveredFraction);
-  EXPECT_GT(hex->coverage.coveredFraction, 0.6);
+  EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
+  EXPECT_GT(hex->coverage.coveredFraction, 0.7);  // measured 0.718
 
   // For a look: the cloud in the head's frame, grey outside the regions, a colour per region.
   const std::array<Rgb, 8> colours = {Rgb{120, 120, 120}, Rgb{230, 80, 80},  Rgb{240, 160, 60},  Rgb{80, 160, 230},
