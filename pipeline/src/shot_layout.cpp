@@ -640,8 +640,8 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   struct Oriented {
     double angle = 0;
     Candidate lattice;
-    std::size_t gapShots = 0, rimShots = 0, relaxedShots = 0;
-    std::size_t total() const { return lattice.accepted + gapShots + rimShots + relaxedShots; }
+    std::size_t gapShots = 0, rimShots = 0;
+    std::size_t total() const { return lattice.accepted + gapShots + rimShots; }
   };
   const double step = spot * (1.0 + params.spacingMargin);
   // The hexagonal layout also tries a chain of disks along the rim (rim_chain.hpp), the lattice filling
@@ -712,7 +712,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     rp.step = step;
     const std::vector<LatticeSite> added = detail::relaxAndInsert(frame, raster, prepared.fits, sites, accept, rp);
     for (const LatticeSite& q : added) joinInPlace(chosen->lattice.rows, q);
-    chosen->relaxedShots = added.size();
+    out.relaxedShots = added.size();
   }
   const Oriented* best = &*chosen;
   out.rowDirection = (std::cos(best->angle) * frame.a + std::sin(best->angle) * frame.b).normalized();
@@ -723,7 +723,6 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
 
   out.gapShots = best->gapShots;
   out.rimShots = best->rimShots;
-  out.relaxedShots = best->relaxedShots;
 
   // S order; normals from the averaging kernel; no two disks nearer than a spot along the surface.
   const double minDistance = spot * (1.0 - 1e-9);
