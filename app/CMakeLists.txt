@@ -4,6 +4,7 @@ add_library(skinlaser_app STATIC
   worker/task_runner.cpp
   worker/dry_run_task.cpp
   worker/plan_task.cpp
+  worker/cell_monitor.cpp
 )
 add_library(skinlaser::app ALIAS skinlaser_app)
 target_include_directories(skinlaser_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -73,6 +73,7 @@ std::optional<std::string> runGui(const GuiOptions& o) {
                                " (another cell on these ports? try --port-offset N)");
     }
     cell = std::move(*started);
+    params.simulatedTofDevices = cell->tofDevices();
     params.cellDescription = "simulated cell (built-in head), port offset " + std::to_string(sp.portOffset);
   }
   std::printf("gui: %s; %s\n", (*window)->description().c_str(), params.cellDescription.c_str());

@@ -163,6 +163,10 @@ laser_add_test(dry_run_test
   SOURCES integration/dry_run_test.cpp
   LIBS skinlaser::app LABELS integration)
 add_dependencies(dry_run_test skinlaser)
+laser_add_test(cell_monitor_test
+  SOURCES integration/cell_monitor_test.cpp
+  LIBS skinlaser::app LABELS integration)
+add_dependencies(cell_monitor_test skinlaser)
 laser_add_test(task_runner_test
   SOURCES unit/task_runner_test.cpp
   LIBS skinlaser_console LABELS unit)

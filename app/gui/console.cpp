@@ -23,7 +23,7 @@ namespace skinlaser::app {
 namespace {
 
 constexpr float kSidebarWidth = 440.0f;
-constexpr float kStatusHeight = 56.0f;
+constexpr float kStatusHeight = 88.0f;  // two lines: the devices, then the last message
 constexpr float kButtonHeight = 64.0f;  // touch targets: at least 48 px
 constexpr float kPi = 3.14159265f;
 
@@ -63,7 +63,9 @@ bool bigButton(const char* label, bool enabled, const ImVec4* colour = nullptr, 
 
 }  // namespace
 
-Console::Console(ConsoleParams params) : m_params(std::move(params)) {
+Console::Console(ConsoleParams params)
+    : m_params(std::move(params)),
+      m_monitor(std::make_unique<CellMonitor>(cellMonitorParams(m_params.config, m_params.simulatedTofDevices))) {
   m_selected.fill(false);
   ImGuiStyle& style = ImGui::GetStyle();
   style.FramePadding = ImVec2(14.0f, 12.0f);
@@ -382,6 +384,7 @@ void Console::showCloud(bool refit) {
 void Console::frame(render::Window& window) {
   m_controls.clear();
   m_status = m_runner.status();
+  m_cell = m_monitor->report();
   pickUpResults(window);
   const ImGuiIO& io = ImGui::GetIO();
   const float width = io.DisplaySize.x, height = io.DisplaySize.y;
@@ -756,14 +759,38 @@ void Console::drawStatusBar(float top, float width, float height) {
                ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoSavedSettings);
   const TaskRunner::Status& status = m_status;  // read once per frame
-  std::string robot = "idle (connects for a task)";
-  if (status.running && status.name == "scan") robot = "scanning";
+  const CellReport& cell = m_cell;              // likewise
+  std::string task;
+  if (status.running && status.name == "scan") task = "Scanning.   ";
   if (status.running && status.name == "dry_run" && m_dryRun) {
-    robot =
-        "dry run, shot " + std::to_string(m_dryRun->visited.load()) + " of " + std::to_string(m_dryRun->total.load());
+    task = "Dry run, shot " + std::to_string(m_dryRun->visited.load()) + " of " +
+           std::to_string(m_dryRun->total.load()) + ".   ";
   }
-  ImGui::Text("Robot: %s   |   Laser: disarmed   |", robot.c_str());
-  ImGui::SameLine();
+  // Anything but a robot in NORMAL safety mode, a laser in STANDBY and known distances is shown in the
+  // error colour: the operator must not misread a fault for the normal state.
+  const auto item = [](const char* label, const std::string& text, bool normal) {
+    ImGui::TextUnformatted(label);
+    ImGui::SameLine(0.0f, 6.0f);
+    ImGui::PushStyleColor(ImGuiCol_Text, normal ? ImGui::GetStyleColorVec4(ImGuiCol_Text) : kErrorText);
+    ImGui::TextUnformatted(text.c_str());
+    ImGui::PopStyleColor();
+    ImGui::SameLine(0.0f, 20.0f);
+  };
+  const RobotReport& robot = cell.robot;
+  item("Robot:", describe(robot),
+       robot.connected && !robot.stale &&
+           (robot.safety == devices::ur::SafetyMode::Normal || robot.safety == devices::ur::SafetyMode::Reduced));
+  const LaserReport& laser = cell.laser;
+  item("Laser:", describe(laser),
+       laser.status && laser.status->state == devices::LaserState::Standby && laser.status->fault.empty());
+  const bool distancesKnown =
+      std::none_of(cell.tof.zoneReadings.begin(), cell.tof.zoneReadings.end(), [](double d) { return std::isnan(d); });
+  item("Zone:", describe(cell.tof), distancesKnown);
+  ImGui::NewLine();
+  if (!task.empty()) {
+    ImGui::TextUnformatted(task.c_str());
+    ImGui::SameLine(0.0f, 0.0f);
+  }
   if (!m_message.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, m_messageIsError ? kErrorText : kMutedText);
     ImGui::TextUnformatted(m_message.c_str());
@@ -830,6 +857,18 @@ std::string Console::describeState() const {
   if (m_toolZone) {
     s << "tool shot " << m_toolZone->shot << " zone " << toString(m_toolZone->zone) << " tof_mm";
     for (const TofRay& r : m_toolZone->rays) s << " " << (std::isfinite(r.reading) ? r.reading * 1e3 : -1.0);
+    s << "\n";
+  }
+  {
+    const CellReport cell = m_monitor->report();
+    s << "cell_robot " << (cell.robot.connected ? "connected" : "disconnected") << " "
+      << (cell.robot.stale ? "stale" : "fresh") << " mode " << devices::ur::toString(cell.robot.mode) << " safety "
+      << devices::ur::toString(cell.robot.safety) << " program " << devices::ur::toString(cell.robot.runtime) << "\n";
+    s << "cell_laser " << (cell.laser.status ? devices::toString(cell.laser.status->state) : "unknown") << " fault "
+      << (cell.laser.status && !cell.laser.status->fault.empty() ? cell.laser.status->fault : "none") << "\n";
+    s << "cell_zone " << toString(cell.tof.zone) << " tof_mm";
+    for (const double d : cell.tof.zoneReadings)
+      s << " " << (std::isfinite(d) ? d * 1e3 : std::isinf(d) ? 9999.0 : -1.0);
     s << "\n";
   }
   if (m_dryRun) s << "dry_run visited " << m_dryRun->visited.load() << " of " << m_dryRun->total.load() << "\n";

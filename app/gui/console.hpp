@@ -20,6 +20,7 @@
 #include "pipeline/face_regions.hpp"
 #include "pipeline/safety_zone.hpp"
 #include "render/window.hpp"
+#include "worker/cell_monitor.hpp"
 #include "worker/dry_run_task.hpp"
 #include "worker/task_runner.hpp"
 
@@ -31,6 +32,9 @@ struct ConsoleParams {
   std::string landmarkModel;                       ///< dlib's 68-point shape predictor
   std::string cellDescription;                     ///< shown in the status bar, e.g. "simulated cell (built-in head)"
   std::optional<std::filesystem::path> openCloud;  ///< a cloud to show at start (no scan, no regions)
+  /// The simulated cell's TOF pseudo-terminals, when the console started that cell (for the sensors whose
+  /// device is "sim"); the status bar reads the sensors through them.
+  std::array<std::string, 3> simulatedTofDevices;
 };
 
 /// What the scan task leaves for the UI (written on the worker thread, read after it finished).
@@ -101,6 +105,8 @@ class Console {
   ConsoleParams m_params;
   TaskRunner m_runner;
   TaskRunner::Status m_status;             ///< the runner's status, read at the start of each frame
+  std::unique_ptr<CellMonitor> m_monitor;  ///< what the devices report (robot, laser, TOF)
+  CellReport m_cell;                       ///< its report, read at the start of each frame
   std::shared_ptr<ScanOutcome> m_pending;  ///< written by the task; taken by the UI
   std::shared_ptr<PlanOutcome> m_pendingPlan;
   std::shared_ptr<DryRunProgress> m_dryRun;  ///< shots the dry run reached (read while it runs)

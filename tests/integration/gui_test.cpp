@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -157,6 +158,11 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
                           kOut + "/gui.log");
   ASSERT_TRUE(gui.waitForOutput("gui: GLFW window", 60s)) << gui.output();
   ASSERT_TRUE(waitForState(state, "step", "scan", 30s)) << readFile(state);
+  // The status bar reads the devices of the cell: the robot over RTDE, the laser's control port, the TOF lines.
+  EXPECT_TRUE(waitForState(state, "cell_robot", "connected fresh mode POWER_OFF safety NORMAL", 30s))
+      << readFile(state);
+  EXPECT_TRUE(waitForState(state, "cell_laser", "STANDBY fault none", 30s)) << readFile(state);
+  EXPECT_TRUE(waitForState(state, "cell_zone", "free", 30s)) << readFile(state);
   screenshot("01_start");
 
   // Scan: the task runs on the worker thread while the window keeps drawing.
@@ -311,13 +317,24 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
   EXPECT_TRUE(waitForState(state, "step", "treat", 10s)) << readFile(state);
   const auto visitedDeadline = std::chrono::steady_clock::now() + 180s;
   long visited = 0;
+  std::set<std::string> laserStates, zones;
+  bool robotRunning = false;
   while (std::chrono::steady_clock::now() < visitedDeadline && visited < 5) {
-    std::istringstream in(parseState(readFile(state))["dry_run"]);  // "visited K of N"
+    auto now = parseState(readFile(state));
+    std::istringstream in(now["dry_run"]);  // "visited K of N"
     std::string word;
     in >> word >> visited;
+    laserStates.insert(now["cell_laser"]);
+    zones.insert(now["cell_zone"].substr(0, now["cell_zone"].find(' ')));
+    robotRunning =
+        robotRunning || now["cell_robot"].find("mode RUNNING safety NORMAL program PLAYING") != std::string::npos;
     std::this_thread::sleep_for(200ms);
   }
   EXPECT_GE(visited, 5) << readFile(state) << gui.output();
+  // As the laser reports it: never out of STANDBY in a dry run. At the shots the sensors see the face.
+  EXPECT_EQ(laserStates, std::set<std::string>{"STANDBY fault none"});
+  EXPECT_TRUE(robotRunning) << "the status bar never showed the robot running its program";
+  EXPECT_TRUE(zones.count("operation")) << "the TOF readings never put the tool in the operation zone at a shot";
   screenshot("09_dry_run");
 
   // STOP is always there and answers: the dry run ends, cancelled, and the robot stands.

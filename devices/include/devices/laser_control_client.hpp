@@ -14,7 +14,7 @@ namespace skinlaser::devices {
 
 struct LaserControlEndpoint {
   std::string host = "127.0.0.1";
-  std::uint16_t port = 30010;  ///< the simulated laser's default control port
+  std::uint16_t port = kDefaultLaserControlPort;
   std::chrono::milliseconds timeout{500};
 };
 

@@ -12,6 +12,9 @@
 
 namespace skinlaser::devices {
 
+/// TCP port of the laser's remote-control line protocol (the simulated cell's; a real laser's comes with it).
+inline constexpr std::uint16_t kDefaultLaserControlPort = 30200;
+
 enum class LaserParamKey { EnergyJ, SpotM, RateHz };
 const char* toString(LaserParamKey key);  ///< "ENERGY_J", "SPOT_M", "RATE_HZ"
 

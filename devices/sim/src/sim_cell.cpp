@@ -182,6 +182,12 @@ Expected<std::unique_ptr<SimCell>> SimCell::start(const SimCellParams& params) {
   return std::unique_ptr<SimCell>(new SimCell(std::move(impl)));
 }
 
+std::array<std::string, 3> SimCell::tofDevices() const {
+  std::array<std::string, 3> out;  // none after stop()
+  for (int i = 0; m_impl->tof && i < 3; ++i) out[static_cast<std::size_t>(i)] = m_impl->tof->devicePath(i);
+  return out;
+}
+
 std::string SimCell::readyLine() const {
   const Impl& c = *m_impl;
   const auto& ports = c.params.config.robot.ports;
@@ -190,7 +196,8 @@ std::string SimCell::readyLine() const {
       " primary=" + std::to_string(c.port(ports.primary)) + " secondary=" + std::to_string(c.port(ports.secondary)) +
       " rtde=" + std::to_string(c.port(ports.rtde)) + " camera=" + std::to_string(c.camera->port()) +
       " laser=" + std::to_string(c.laserControl->port()) + " tracker=" + std::to_string(c.tracker->port()) + " tof=";
-  for (int i = 0; i < 3; ++i) line += (i ? "," : "") + c.tof->devicePath(i);
+  const std::array<std::string, 3> tof = tofDevices();
+  for (std::size_t i = 0; i < 3; ++i) line += (i ? "," : "") + tof[i];
   return line;
 }
 

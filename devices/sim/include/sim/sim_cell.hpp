@@ -4,10 +4,12 @@
 // server, the laser (wired to the robot's tool outputs, with its remote-control port), three TOF
 // sensors on pseudo-terminals, and the head with its tracker stream. Everything listens on loopback
 // at the real UR ports (or the project's own for the other devices) shifted by a port offset.
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "devices/laser_protocol.hpp"
 #include "pipeline/cell_config.hpp"
 #include "pipeline/error.hpp"
 #include "pipeline/mesh.hpp"
@@ -19,7 +21,7 @@ namespace skinlaser::sim {
 struct SimDevicePorts {
   int tracker = 30020;
   int camera = 30100;
-  int laser = 30200;
+  int laser = devices::kDefaultLaserControlPort;  ///< the laser's remote-control port
 };
 
 struct SimCellParams {
@@ -48,6 +50,8 @@ class SimCell {
 
   /// "ready dashboard=P primary=P secondary=P rtde=P camera=P laser=P tracker=P tof=/dev/pts/a,b,c"
   std::string readyLine() const;
+  /// The three TOF sensors' serial devices (pseudo-terminals), for a client in the same process.
+  std::array<std::string, 3> tofDevices() const;
   /// Stops every server and thread; writes the pulse log into truthDir. Idempotent.
   void stop();
 
