@@ -103,6 +103,13 @@ class Relaxer {
     // the room is found wherever there is slack.
     const double farthest = m_params.largestNeighbourhood * m_params.step;
     std::size_t moves = 0;
+    // The largest push of each window of moves, for the stall test.
+    std::vector<double> windowPush{0.0};
+    const auto stalled = [&] {
+      const std::size_t w = windowPush.size() - 1, lag = static_cast<std::size_t>(m_params.stallLag);
+      return w > lag && windowPush[w - 1] > m_params.stallFloor * m_params.step &&
+             windowPush[w - 1] > m_params.stallRatio * windowPush[w - 1 - lag];
+    };
     while (!queue.empty() &&
            moves <
                std::min<std::size_t>(m_params.maxMoves, static_cast<std::size_t>(m_params.iterations) * group.size())) {
@@ -110,7 +117,14 @@ class Relaxer {
       const int k = queue.front();
       queue.pop_front();
       queued[k] = 0;
-      if (relaxOne(k)) continue;
+      double push = 0;
+      const bool settled = relaxOne(k, push);
+      windowPush.back() = std::max(windowPush.back(), push);
+      if (moves % static_cast<std::size_t>(m_params.stallWindow) == 0) {
+        windowPush.push_back(0.0);
+        if (stalled()) break;
+      }
+      if (settled) continue;
       bool stillOverlaps = false;
       m_hash.forEachNear(m_sites[k].s, m_sites[k].t, m_params.step, [&](int j) {
         if (j == k || (m_sites[j].x - m_sites[k].x).norm() >= m_params.step * (1 - 1e-9)) return;
@@ -170,11 +184,13 @@ class Relaxer {
     return push;
   }
 
-  /// One relaxation move of site k; true when it had nothing to move away from. A site held back by the
+  /// One relaxation move of site k (pushLength: the push it wanted, m); true when it had nothing to move
+  /// away from. A site held back by the
   /// region's edge or a shot placed before slides along it: the push turned by up to 60 degrees (and
   /// shortened by the cosine), then halved.
-  bool relaxOne(int k) {
+  bool relaxOne(int k, double& pushLength) {
     const Eigen::Vector3d push = overlapPush(k);
+    pushLength = push.norm();
     if (push.isZero()) return true;
     const Eigen::Vector2d d(push.dot(m_frame.a), push.dot(m_frame.b));
     static const std::array<Eigen::Matrix2d, 5> turns = [] {

@@ -12,8 +12,9 @@
 //    (the room is found where there is slack: a defect, a ragged edge). A move that would leave the disk
 //    off the region or near a shot placed before is turned by up to 60 degrees (sliding along the
 //    edge), then halved, then dropped.
-//  - When the queue empties the new site stays; if the moves run out everything moved goes back to
-//    where it was and the hole is not tried again.
+//  - When the queue empties the new site stays; if the moves run out, or the pushes stop shrinking (the
+//    overlap is held between the region's edge and sites that cannot give way), everything moved goes back
+//    to where it was and the hole is not tried again.
 // Holes are tried largest first, until several in a row found no room; the result does not depend on
 // the number of threads.
 #include <cstdint>
@@ -35,6 +36,12 @@ struct RelaxationParams {
   double overRelaxation = 1.6;         ///< factor on the share of an overlap between movable sites
   double overshoot = 0.001;            ///< pushes aim this fraction past a step (fewer moves)
   int failedHoles = 20;                ///< tries in a row that found no room before the search gives up
+  /// A hole is given up early when the relaxation stalls: the largest push of a window of moves is still
+  /// above stallFloor steps and more than stallRatio of the largest push stallLag windows before.
+  int stallWindow = 500;
+  int stallLag = 4;
+  double stallRatio = 0.9;
+  double stallFloor = 0.00625;
 };
 
 /// `sites`: the layout's sites (moved in place); `fits`: per raster cell, a disk over it is admissible;
