@@ -205,19 +205,6 @@ void Console::checkPlanStillValid() {
   }
 }
 
-namespace {
-
-/// The plan's shot `index`, counted over all regions in plan order (null past the end).
-const PlannedShot* shotAt(const ShotPlan& plan, std::size_t index) {
-  for (const RegionPlan& r : plan.regions) {
-    if (index < r.shots.size()) return &r.shots[index];
-    index -= r.shots.size();
-  }
-  return nullptr;
-}
-
-}  // namespace
-
 void Console::updateOverlay() {
   std::size_t visited = 0;
   if (m_dryRun && m_status.name == "dry_run") visited = m_dryRun->visited.load();
@@ -226,15 +213,7 @@ void Console::updateOverlay() {
   // the robot is: at the last shot the dry run reached (counted over reachable shots; found in plan order).
   const bool followRobot = m_dryRun && m_status.name == "dry_run" && (m_status.running || !m_planStep.animate);
   if (followRobot) tool.reset();
-  if (followRobot && visited > 0 && m_planStep.plan()) {
-    std::size_t reachable = 0, index = 0;
-    for (const RegionPlan& r : m_planStep.plan()->regions) {
-      for (const PlannedShot& shot : r.shots) {
-        if (shot.joints && ++reachable == visited) tool = index;
-        ++index;
-      }
-    }
-  }
+  if (followRobot && m_planStep.plan()) tool = indexOfReachable(*m_planStep.plan(), visited);
   if (!m_overlayDirty && visited == m_overlayVisited && tool == m_overlayTool) return;
   m_overlayDirty = false;
   m_overlayVisited = visited;

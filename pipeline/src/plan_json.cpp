@@ -86,9 +86,7 @@ Expected<RegionPlan> regionFromJson(const json& j) {
     shot.row = s.value("row", 0);
     shot.beamTilt = s.value("beam_tilt", 0.0);
     if (const auto z = s.find("tof_zone"); z != s.end() && z->is_string()) {
-      for (SafetyZone zone : {SafetyZone::Free, SafetyZone::Near, SafetyZone::Operation, SafetyZone::Danger}) {
-        if (*z == toString(zone)) shot.tofZone = zone;
-      }
+      shot.tofZone = parseSafetyZone(z->get<std::string>());
       if (!shot.tofZone)
         return makeError(ErrorCode::FileCorrupt, where + ": unknown tof_zone '" + z->get<std::string>() + "'");
     }

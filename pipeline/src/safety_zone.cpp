@@ -20,6 +20,13 @@ const char* toString(SafetyZone zone) {
   return "danger";
 }
 
+std::optional<SafetyZone> parseSafetyZone(std::string_view name) {
+  for (const SafetyZone zone : {SafetyZone::Free, SafetyZone::Near, SafetyZone::Operation, SafetyZone::Danger}) {
+    if (name == toString(zone)) return zone;
+  }
+  return std::nullopt;
+}
+
 SafetyZone classifyZone(std::span<const double> readings, const SafetyConfig& safety) {
   if (readings.empty()) return SafetyZone::Danger;
   double nearest = std::numeric_limits<double>::infinity();

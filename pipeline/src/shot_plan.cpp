@@ -173,4 +173,23 @@ std::size_t shotCount(const ShotPlan& plan, bool reachableOnly) {
   return n;
 }
 
+const PlannedShot* shotAt(const ShotPlan& plan, std::size_t index) {
+  for (const RegionPlan& r : plan.regions) {
+    if (index < r.shots.size()) return &r.shots[index];
+    index -= r.shots.size();
+  }
+  return nullptr;
+}
+
+std::optional<std::size_t> indexOfReachable(const ShotPlan& plan, std::size_t n) {
+  std::size_t reachable = 0, index = 0;
+  for (const RegionPlan& r : plan.regions) {
+    for (const PlannedShot& shot : r.shots) {
+      if (shot.joints && ++reachable == n) return index;
+      ++index;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace skinlaser

@@ -6,14 +6,33 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 
 namespace skinlaser {
 namespace {
 
-Pose backedOff(const PlannedShot& shot, double distance) {
+Pose backedOff(const PlannedShot& shot, double distance, const Eigen::Vector3d& direction) {
   Pose T = shot.pose.T_B_E;
-  T.translation() += distance * shot.normal;
+  T.translation() += distance * direction;
   return T;
+}
+
+/// Where the tool may back away from a shot: along the skin's outward normal, else (the arm near full
+/// stretch, above the forehead, where going out along the normal stretches it further) turned 30 and then
+/// 60 degrees from the normal towards the shoulder, which shortens the reach. Every one leaves the skin.
+std::vector<Eigen::Vector3d> retreatDirections(const PlannedShot& shot, const DhParams& dh) {
+  const Eigen::Vector3d n = shot.normal.normalized();
+  std::vector<Eigen::Vector3d> out{n};
+  const Eigen::Vector3d shoulder(0.0, 0.0, dh.d[0]);
+  Eigen::Vector3d in = shoulder - shot.pose.T_B_E.translation();
+  in -= in.dot(n) * n;  // the part across the normal
+  if (in.norm() < 1e-9) return out;
+  in.normalize();
+  for (const double deg : {30.0, 60.0}) {
+    const double a = deg * std::numbers::pi / 180.0;
+    out.push_back(std::cos(a) * n + std::sin(a) * in);
+  }
+  return out;
 }
 
 std::string shotName(const std::string& region, std::size_t i) {
@@ -62,19 +81,21 @@ class Planner {
   Expected<Joints> approach(const PlannedShot& shot, std::size_t region, std::size_t index, const std::string& name,
                             const std::string& what) {
     std::optional<Error> first;
-    for (const double d : backOffDistances()) {
-      const Pose above = backedOff(shot, d);
-      auto q = findReachable(above, *shot.joints, m_p.line.limits, m_p.approachMargins, m_p.line.dh);
-      if (!q) {
-        if (!first) first = Error{q.error().code, "approach pose: " + q.error().message};
-        continue;
+    for (const Eigen::Vector3d& direction : retreatDirections(shot, m_p.line.dh)) {
+      for (const double d : backOffDistances()) {
+        const Pose above = backedOff(shot, d, direction);
+        auto q = findReachable(above, *shot.joints, m_p.line.limits, m_p.approachMargins, m_p.line.dh);
+        if (!q) {
+          if (!first) first = Error{q.error().code, "approach pose: " + q.error().message};
+          continue;
+        }
+        const std::size_t before = m_out.steps.size();
+        joint(*q, region, name + ": " + what);
+        auto down = line(above, shot.pose.T_B_E, *q, m_p.toolSpeed, region, index, shotName(name, index));
+        if (down) return down;
+        m_out.steps.resize(before);
+        if (!first) first = down.error();
       }
-      const std::size_t before = m_out.steps.size();
-      joint(*q, region, name + ": " + what);
-      auto down = line(above, shot.pose.T_B_E, *q, m_p.toolSpeed, region, index, shotName(name, index));
-      if (down) return down;
-      m_out.steps.resize(before);
-      if (!first) first = down.error();
     }
     return makeError(first->code, name + ": approach of shot " + std::to_string(index + 1) + ": " + first->message);
   }
@@ -116,13 +137,16 @@ class Planner {
     return q;
   }
 
-  /// A straight move back out along the shot's normal (closer distances tried when the full one fails).
+  /// A straight move back out along the shot's normal (closer distances, then directions turned towards
+  /// the shoulder, tried when the full one fails).
   Expected<void> backOut(const PlannedShot& shot, const Joints& q, std::size_t region, const std::string& what) {
     std::optional<Error> first;
-    for (const double d : backOffDistances()) {
-      auto out = line(shot.pose.T_B_E, backedOff(shot, d), q, m_p.toolSpeed, region, std::nullopt, what);
-      if (out) return {};
-      if (!first) first = out.error();
+    for (const Eigen::Vector3d& direction : retreatDirections(shot, m_p.line.dh)) {
+      for (const double d : backOffDistances()) {
+        auto out = line(shot.pose.T_B_E, backedOff(shot, d, direction), q, m_p.toolSpeed, region, std::nullopt, what);
+        if (out) return {};
+        if (!first) first = out.error();
+      }
     }
     return tl::unexpected(*first);
   }

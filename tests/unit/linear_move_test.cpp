@@ -213,6 +213,39 @@ TEST(TreatmentMotion, NearTheEdgeOfTheReachTheApproachComesCloser) {
   }
 }
 
+TEST(TreatmentMotion, WhereTheNormalLeadsOutOfReachTheToolBacksAwayTowardsTheShoulder) {
+  // A shot at the edge of the reach with the tool pointing straight back along the arm: even 10 mm out
+  // along the normal is beyond full stretch, so the approach and the retract must lean towards the shoulder.
+  auto out = [](const PlannedShot& s, double d) {
+    return makePose(s.pose.T_B_E.linear(), s.pose.T_B_E.translation() + d * s.normal);
+  };
+  std::optional<PlannedShot> edge;
+  for (double elbow = 0.4; elbow > 0.09 && !edge; elbow -= 0.02) {
+    for (double wrist = -3.1; wrist < 3.1 && !edge; wrist += 0.1) {
+      const PlannedShot s = shotAt({0.0, -0.6, elbow, wrist, -1.5708, 0.0});
+      if (!closestIkSolution(out(s, 0.01), *s.joints) && singularityMeasure(*s.joints).wrist > 0.3) edge = s;
+    }
+  }
+  ASSERT_TRUE(edge) << "no shot pose found where the normal leads out of reach";
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "forehead";
+  r.shots = {*edge};
+  plan.regions.push_back(r);
+  auto motion = planTreatmentMotion(plan, kStart);
+  ASSERT_TRUE(motion) << motion.error().message;
+  ASSERT_EQ(motion->steps.size(), 4u);  // approach, the shot, retract, return
+  for (const std::size_t step : {std::size_t{0}, std::size_t{2}}) {
+    const Eigen::Vector3d away = forwardKinematics(motion->steps[step].q).translation() - edge->position;
+    const double degrees = std::acos(std::clamp(away.normalized().dot(edge->normal), -1.0, 1.0)) * 180 / M_PI;
+    EXPECT_TRUE(std::abs(degrees - 30) < 0.01 || std::abs(degrees - 60) < 0.01) << degrees;
+    EXPECT_GT(away.dot(edge->normal), 0.004) << "the tool left the skin";
+    const Eigen::Vector3d shoulder(0, 0, DhParams::ur5().d[0]);
+    const Eigen::Vector3d across = away - away.dot(edge->normal) * edge->normal;
+    EXPECT_GT(across.dot(shoulder - edge->pose.T_B_E.translation()), 0.0) << "it leant away from the shoulder";
+  }
+}
+
 TEST(TreatmentMotion, APlanWithoutReachableShotsIsRefused) {
   ShotPlan plan;
   RegionPlan r;

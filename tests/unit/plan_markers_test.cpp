@@ -148,6 +148,12 @@ TEST(PlanPreview, ShotsArePlannedVisitedOrUnreachableInTheirOwnColours) {
   }
   EXPECT_EQ(shotCount(plan, false), 6u);
   EXPECT_EQ(shotCount(plan, true), 5u);
+  EXPECT_EQ(shotAt(plan, 4), &plan.regions[1].shots[1]);
+  EXPECT_EQ(shotAt(plan, 6), nullptr);
+  EXPECT_EQ(indexOfReachable(plan, 4), 4u) << "the second region's first shot is skipped";
+  EXPECT_EQ(indexOfReachable(plan, 3), 2u);
+  EXPECT_FALSE(indexOfReachable(plan, 0));
+  EXPECT_FALSE(indexOfReachable(plan, 6));
   // Four reachable shots visited: the first region's three and the second region's second.
   const TriangleMesh mesh = planPreviewMesh(plan, 0.004, 4, std::nullopt);
   ASSERT_TRUE(mesh.hasColors());

@@ -139,5 +139,14 @@ TEST(SafetyZone, EveryReachableShotOfAPlanGetsItsZoneAndItSurvivesPlanJson) {
   EXPECT_EQ(back->plan.regions[0].outsideOperationZone, 2u);
 }
 
+TEST(SafetyZone, NamesReadBackAsTheirZoneAndNothingElseDoes) {
+  for (const SafetyZone z : {SafetyZone::Free, SafetyZone::Near, SafetyZone::Operation, SafetyZone::Danger}) {
+    EXPECT_EQ(parseSafetyZone(toString(z)), z) << toString(z);
+  }
+  EXPECT_FALSE(parseSafetyZone("Operation"));  // the spelling is exact
+  EXPECT_FALSE(parseSafetyZone(""));
+  EXPECT_FALSE(parseSafetyZone("safe"));
+}
+
 }  // namespace
 }  // namespace skinlaser

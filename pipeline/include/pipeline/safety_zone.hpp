@@ -5,7 +5,9 @@
 // pose over a face cloud (their rays cast on the points), for the plan preview. Pure functions.
 #include <Eigen/Core>
 #include <array>
+#include <optional>
 #include <span>
+#include <string_view>
 
 #include "pipeline/cell_config.hpp"
 #include "pipeline/cloud.hpp"
@@ -20,6 +22,8 @@ enum class SafetyZone {
   Danger,     ///< closer than danger_distance_m, or a reading that is not a known distance
 };
 const char* toString(SafetyZone zone);
+/// The zone spelt as toString spells it; none for anything else.
+std::optional<SafetyZone> parseSafetyZone(std::string_view name);
 
 /// A TOF reading for the zone: metres; +infinity when the sensor saw nothing within its range (a known
 /// reading: free space); NaN for anything else (no data, stale, garbage), which counts as danger.

@@ -77,5 +77,10 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
 
 /// Total shots of the plan, reachable ones only if `reachableOnly`.
 std::size_t shotCount(const ShotPlan& plan, bool reachableOnly);
+/// The plan's shot `index`, counted over all regions in plan order (null past the end).
+const PlannedShot* shotAt(const ShotPlan& plan, std::size_t index);
+/// The index (over all shots, in plan order) of the n-th reachable shot, n counted from 1 (the robot
+/// visits only those); none for n = 0 or past the last.
+std::optional<std::size_t> indexOfReachable(const ShotPlan& plan, std::size_t n);
 
 }  // namespace skinlaser

@@ -12,7 +12,9 @@
 //     pose, straight down again;
 //   - after the last shot, a straight move back out along its normal.
 // Where an approach or back-out pose at the full distance cannot be used (near the edge of the reach, as
-// above the forehead with the arm almost stretched), half and a fifth of it are tried.
+// above the forehead with the arm almost stretched), half and a fifth of it are tried, then the same
+// along directions turned 30 and 60 degrees from the normal towards the shoulder (which shortens the
+// reach; each still leaves the skin).
 // Then a joint move to the start joints. Unreachable shots (no joints in the plan) are left out. A step
 // that cannot be made safe (an approach pose out of reach, a hop that cannot be made) is an error naming
 // the region and the shot: nothing has moved yet.
