@@ -98,7 +98,7 @@ laser_add_test(sim_robot_test
 
 laser_add_test(cli_test
   SOURCES integration/cli_test.cpp
-  LIBS skinlaser::pipeline LABELS integration)
+  LIBS skinlaser::pipeline LABELS integration LOCK scanning_cell)  # Cli.Demo* runs a whole scan
 add_dependencies(cli_test skinlaser)
 laser_add_test(tof10120_test
   SOURCES unit/tof10120_test.cpp
