@@ -195,6 +195,24 @@ TEST(SimRobot, WatchdogIsNotJudgedOnCyclesTheCellRunsLateToCatchUp) {
   EXPECT_TRUE(rig.sawEvent(ControllerEvent::Kind::Error, "watchdog"));
 }
 
+TEST(SimRobot, AfterCatchingUpTheHostHasAWholePeriodToWriteAgain) {
+  Rig rig;
+  rig.robot.setWatchdog("input_int_register_0", 10.0);  // 0.1 s
+  rig.robot.noteInputWritten("input_int_register_0");
+  // The machine stalled (host and cell alike): the cell runs its late cycles back to back, then on time,
+  // before the host, stalled too, has written again.
+  for (int k = 0; k < 50; ++k) rig.robot.step(true);
+  rig.step(40);  // 80 ms on time without a write
+  EXPECT_TRUE(rig.robot.snapshot().programRunning) << "the cell blamed the host for the machine's stall";
+  rig.robot.noteInputWritten("input_int_register_0");
+  rig.step(20);
+  EXPECT_TRUE(rig.robot.snapshot().programRunning);
+  // A host that stays silent is still stopped within the period.
+  const int stopped = rig.stepUntil([](const RobotSnapshot& s) { return !s.programRunning; }, 1000);
+  ASSERT_GT(stopped, 0);
+  EXPECT_LE((stopped + 20) * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
+}
+
 struct Peak {
   double speed = 0, duration = 0;
 };
