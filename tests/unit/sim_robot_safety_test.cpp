@@ -213,6 +213,38 @@ TEST(SimRobot, AfterCatchingUpTheHostHasAWholePeriodToWriteAgain) {
   EXPECT_LE((stopped + 20) * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
 }
 
+TEST(SimRobot, WatchdogWaitsForItsReaderButNotForAHostThatLeft) {
+  Rig rig;
+  rig.robot.setWatchdog("input_int_register_0", 10.0);  // 0.1 s
+  rig.robot.noteInputWritten("input_int_register_0");
+  rig.robot.noteInputsPolled(true);
+  // The session that reads the host's writes is not scheduled for 0.2 s: nobody could have seen a write.
+  rig.step(100);
+  EXPECT_TRUE(rig.robot.snapshot().programRunning) << "the host was blamed for the cell's own reader";
+  // It runs and finds the write the host queued meanwhile.
+  rig.robot.noteInputWritten("input_int_register_0");
+  rig.robot.noteInputsPolled(true);
+  // Then it keeps reading and sees nothing: stopped within the period.
+  int k = 0;
+  for (; k < 200 && rig.robot.snapshot().programRunning; ++k) {
+    rig.step(1);
+    rig.robot.noteInputsPolled(true);
+  }
+  EXPECT_FALSE(rig.robot.snapshot().programRunning);
+  EXPECT_LE(k * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
+}
+
+TEST(SimRobot, WatchdogStopsTheProgramWhenTheWritingSessionEnds) {
+  Rig rig;
+  rig.robot.setWatchdog("input_int_register_0", 10.0);
+  rig.robot.noteInputWritten("input_int_register_0");
+  rig.robot.noteInputsPolled(true);
+  rig.robot.noteInputsPolled(false);  // the host's connection closed
+  const int stopped = rig.stepUntil([](const RobotSnapshot& s) { return !s.programRunning; }, 1000);
+  ASSERT_GT(stopped, 0);
+  EXPECT_LE(stopped * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
+}
+
 struct Peak {
   double speed = 0, duration = 0;
 };

@@ -63,8 +63,10 @@ void RtdeSession::run() {
     const int rc = ::ppoll(&p, 1, &ts, nullptr);
     if (rc < 0 && errno != EINTR) end = End::ByPeer;
     if (rc > 0) end = readAvailable();
+    if (end == End::None && !m_inputs.empty()) m_server.robot.noteInputsPolled(true);  // the watchdog's reader ran
     if (end == End::None && m_streaming && Clock::now() >= m_deadline) end = streamTick(Clock::now());
   }
+  if (!m_inputs.empty()) m_server.robot.noteInputsPolled(false);
   m_server.releaseInputs(this);  // before the socket closes (claimInputs may look at our socket)
   m_socket.close();
   switch (end) {

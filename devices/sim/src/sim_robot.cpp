@@ -238,13 +238,23 @@ void SimRobot::setWatchdog(const std::string& inputName, double minFrequency) {
       s.emit(ControllerEvent::Kind::Warning, "rtde_set_watchdog: disabled (frequency must be > 0 and a name given)");
       return;
     }
+    const bool reporting = s.watchdog.readerReporting;
+    const double polled = s.watchdog.readerPolled;
     s.watchdog = Impl::Watchdog{true, inputName, 1.0 / minFrequency, s.now()};
+    s.watchdog.readerReporting = reporting;
+    s.watchdog.readerPolled = polled;
   });
 }
 
 void SimRobot::noteInputWritten(const std::string& inputName) {
   std::lock_guard lock(m_impl->mutex);
   if (m_impl->watchdog.armed && inputName == m_impl->watchdog.input) m_impl->watchdog.lastWrite = m_impl->now();
+}
+
+void SimRobot::noteInputsPolled(bool connected) {
+  std::lock_guard lock(m_impl->mutex);
+  m_impl->watchdog.readerReporting = connected;
+  m_impl->watchdog.readerPolled = m_impl->now();
 }
 
 void SimRobot::setEventSink(std::function<void(const ControllerEvent&)> sink) {

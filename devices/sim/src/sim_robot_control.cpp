@@ -36,7 +36,9 @@ void SimRobot::Impl::step(bool catchingUp) {
   const double t1 = static_cast<double>(seq + 1) / params.controlRate;
   updateModes(t1);
   if (catchingUp) watchdog.graceUntil = t1 + watchdog.period;
-  if (watchdog.armed && programRunning && t1 > watchdog.graceUntil &&
+  const bool readerSawSilence =
+      !watchdog.readerReporting || watchdog.readerPolled - watchdog.lastWrite > watchdog.period + 1e-9;
+  if (watchdog.armed && programRunning && t1 > watchdog.graceUntil && readerSawSilence &&
       t1 - watchdog.lastWrite > watchdog.period + 1e-9) {
     emit(ControllerEvent::Kind::Error,
          fmt("RTDE input watchdog: %s not written for %.3f s (minimum frequency %.3g Hz); program stopped",

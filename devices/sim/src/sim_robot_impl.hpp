@@ -31,6 +31,8 @@ struct SimRobot::Impl {
     /// The simulated controller shares its machine with the host; when the machine stalls it catches up
     /// its cycles in a burst, before the host (stalled too) has had a chance to write again.
     double graceUntil = 0;
+    bool readerReporting = false;  ///< an RTDE session with input recipes reports its reads
+    double readerPolled = 0;       ///< controller time of its last read
   };
 
   SimRobotParams params;

@@ -137,6 +137,11 @@ class SimRobot {
   void setWatchdog(const std::string& inputName, double minFrequency);
   /// Called by the RTDE server whenever a client writes an input (name as in the RTDE guide).
   void noteInputWritten(const std::string& inputName);
+  /// Called by the RTDE server's session that holds input recipes each time it has read its socket
+  /// (`connected`), and once when it ends (not connected). While one reports, the watchdog trips only when
+  /// that reader ran a whole period after the last write and saw none: a reader the machine did not
+  /// schedule cannot have seen the host's writes, and the host is not blamed for it.
+  void noteInputsPolled(bool connected);
 
   // I/O and registers.
   void setToolDigitalOut(int n, bool value);
