@@ -755,16 +755,9 @@ void Console::drawStatusBar(float top, float width, float height) {
     ImGui::PopStyleColor();
     ImGui::SameLine(0.0f, 20.0f);
   };
-  const RobotReport& robot = cell.robot;
-  item("Robot:", describe(robot),
-       robot.connected && !robot.stale &&
-           (robot.safety == devices::ur::SafetyMode::Normal || robot.safety == devices::ur::SafetyMode::Reduced));
-  const LaserReport& laser = cell.laser;
-  item("Laser:", describe(laser),
-       laser.status && laser.status->state == devices::LaserState::Standby && laser.status->fault.empty());
-  const bool distancesKnown =
-      std::none_of(cell.tof.zoneReadings.begin(), cell.tof.zoneReadings.end(), [](double d) { return std::isnan(d); });
-  item("Zone:", describe(cell.tof), distancesKnown);
+  item("Robot:", describe(cell.robot), isNormal(cell.robot));
+  item("Laser:", describe(cell.laser), isNormal(cell.laser));
+  item("Zone:", describe(cell.tof), isNormal(cell.tof));
   ImGui::NewLine();
   if (!task.empty()) {
     ImGui::TextUnformatted(task.c_str());
@@ -839,7 +832,7 @@ std::string Console::describeState() const {
     s << "\n";
   }
   {
-    const CellReport cell = m_monitor->report();
+    const CellReport& cell = m_cell;  // as this frame shows it
     s << "cell_robot " << (cell.robot.connected ? "connected" : "disconnected") << " "
       << (cell.robot.stale ? "stale" : "fresh") << " mode " << devices::ur::toString(cell.robot.mode) << " safety "
       << devices::ur::toString(cell.robot.safety) << " program " << devices::ur::toString(cell.robot.runtime) << "\n";

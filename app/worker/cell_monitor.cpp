@@ -1,5 +1,6 @@
 #include "worker/cell_monitor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -69,6 +70,19 @@ std::string describe(const TofReport& tof) {
     text += (i ? " / " : "") + (std::isnan(d) ? std::string("?") : std::isinf(d) ? std::string("far") : mm(d));
   }
   return text + " mm)";
+}
+
+bool isNormal(const RobotReport& robot) {
+  return robot.connected && !robot.stale &&
+         (robot.safety == devices::ur::SafetyMode::Normal || robot.safety == devices::ur::SafetyMode::Reduced);
+}
+
+bool isNormal(const LaserReport& laser) {
+  return laser.status && laser.status->state == devices::LaserState::Standby && laser.status->fault.empty();
+}
+
+bool isNormal(const TofReport& tof) {
+  return std::none_of(tof.zoneReadings.begin(), tof.zoneReadings.end(), [](double d) { return std::isnan(d); });
 }
 
 struct CellMonitor::Devices {

@@ -84,6 +84,12 @@ std::array<double, 3> zoneReadings(const std::array<devices::TofReading, 3>& rea
 std::string describe(const RobotReport& robot);
 std::string describe(const LaserReport& laser);
 std::string describe(const TofReport& tof);
+/// The normal state, which the status bar shows plainly (anything else in the error colour): the robot
+/// connected with fresh state in safety mode NORMAL or REDUCED; the laser in STANDBY with no fault; every
+/// distance known.
+bool isNormal(const RobotReport& robot);
+bool isNormal(const LaserReport& laser);
+bool isNormal(const TofReport& tof);
 
 class CellMonitor {
  public:

@@ -92,6 +92,7 @@ TEST(CellMonitor, ReportsTheSimulatedCellAndLosesItWhenItStops) {
   EXPECT_GT(r.robot.T_B_E.translation().norm(), 0.1) << "the flange pose was not read";
   EXPECT_EQ(r.laser.status->state, devices::LaserState::Standby) << app::describe(r.laser);
   EXPECT_TRUE(r.laser.status->fault.empty()) << r.laser.status->fault;
+  EXPECT_TRUE(app::isNormal(r.robot) && app::isNormal(r.laser) && app::isNormal(r.tof));
   for (const devices::TofReading& t : r.tof.readings) {
     EXPECT_TRUE(t.status == devices::TofStatus::Valid || t.status == devices::TofStatus::OutOfRange)
         << devices::toString(t.status);
@@ -111,6 +112,7 @@ TEST(CellMonitor, ReportsTheSimulatedCellAndLosesItWhenItStops) {
       << "; zone: " << app::describe(monitor.report().tof);
   r = monitor.report();
   EXPECT_FALSE(r.robot.error.empty());
+  EXPECT_FALSE(app::isNormal(r.robot) || app::isNormal(r.laser) || app::isNormal(r.tof));
   EXPECT_NE(app::describe(r.laser).find("not connected"), std::string::npos) << app::describe(r.laser);
   EXPECT_NE(app::describe(r.tof).find("danger"), std::string::npos) << app::describe(r.tof);
 

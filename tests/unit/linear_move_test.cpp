@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <functional>
 
 #include "pipeline/treatment_motion.hpp"
 
@@ -129,6 +130,24 @@ PlannedShot shotAt(const Joints& q) {
   return s;
 }
 
+/// The shot's flange pose d out along its normal.
+Pose outAlongNormal(const PlannedShot& s, double d) {
+  return makePose(s.pose.T_B_E.linear(), s.pose.T_B_E.translation() + d * s.normal);
+}
+
+/// The first shot pose, elbow from `elbowFrom` down to `elbowTo` in `step`, wrist over a full turn, with the
+/// wrist clear of its singularity and `wanted` true.
+std::optional<PlannedShot> searchShot(double elbowFrom, double elbowTo, double step,
+                                      const std::function<bool(const PlannedShot&)>& wanted) {
+  for (double elbow = elbowFrom; elbow > elbowTo; elbow -= step) {
+    for (double wrist = -3.1; wrist < 3.1; wrist += 0.1) {
+      const PlannedShot s = shotAt({0.0, -0.6, elbow, wrist, -1.5708, 0.0});
+      if (singularityMeasure(*s.joints).wrist > 0.3 && wanted(s)) return s;
+    }
+  }
+  return std::nullopt;
+}
+
 TEST(TreatmentMotion, ApproachShotsRetractAndReturnInOrder) {
   ShotPlan plan;
   RegionPlan r;
@@ -183,19 +202,10 @@ TEST(TreatmentMotion, AHopReplacesALineThroughASingularity) {
 TEST(TreatmentMotion, NearTheEdgeOfTheReachTheApproachComesCloser) {
   // A shot near full stretch with the tool pointing back towards the base: 50 mm out along the normal is
   // out of the arm's reach, 10 mm is not. Found by a search over elbow and wrist angles.
-  auto out = [](const PlannedShot& s, double d) {
-    return makePose(s.pose.T_B_E.linear(), s.pose.T_B_E.translation() + d * s.normal);
-  };
-  std::optional<PlannedShot> edge;
-  for (double elbow = 0.7; elbow > 0.1 && !edge; elbow -= 0.05) {
-    for (double wrist = -3.1; wrist < 3.1 && !edge; wrist += 0.1) {
-      const PlannedShot s = shotAt({0.0, -0.6, elbow, wrist, -1.5708, 0.0});
-      if (!closestIkSolution(out(s, 0.05), *s.joints) && closestIkSolution(out(s, 0.01), *s.joints) &&
-          singularityMeasure(*s.joints).wrist > 0.3) {
-        edge = s;
-      }
-    }
-  }
+  const std::optional<PlannedShot> edge = searchShot(0.7, 0.1, 0.05, [](const PlannedShot& s) {
+    return !closestIkSolution(outAlongNormal(s, 0.05), *s.joints) &&
+           closestIkSolution(outAlongNormal(s, 0.01), *s.joints);
+  });
   ASSERT_TRUE(edge) << "no shot pose at the edge of the reach found";
   ShotPlan plan;
   RegionPlan r;
@@ -216,16 +226,8 @@ TEST(TreatmentMotion, NearTheEdgeOfTheReachTheApproachComesCloser) {
 TEST(TreatmentMotion, WhereTheNormalLeadsOutOfReachTheToolBacksAwayTowardsTheShoulder) {
   // A shot at the edge of the reach with the tool pointing straight back along the arm: even 10 mm out
   // along the normal is beyond full stretch, so the approach and the retract must lean towards the shoulder.
-  auto out = [](const PlannedShot& s, double d) {
-    return makePose(s.pose.T_B_E.linear(), s.pose.T_B_E.translation() + d * s.normal);
-  };
-  std::optional<PlannedShot> edge;
-  for (double elbow = 0.4; elbow > 0.09 && !edge; elbow -= 0.02) {
-    for (double wrist = -3.1; wrist < 3.1 && !edge; wrist += 0.1) {
-      const PlannedShot s = shotAt({0.0, -0.6, elbow, wrist, -1.5708, 0.0});
-      if (!closestIkSolution(out(s, 0.01), *s.joints) && singularityMeasure(*s.joints).wrist > 0.3) edge = s;
-    }
-  }
+  const std::optional<PlannedShot> edge = searchShot(
+      0.4, 0.09, 0.02, [](const PlannedShot& s) { return !closestIkSolution(outAlongNormal(s, 0.01), *s.joints); });
   ASSERT_TRUE(edge) << "no shot pose found where the normal leads out of reach";
   ShotPlan plan;
   RegionPlan r;

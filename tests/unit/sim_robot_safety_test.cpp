@@ -177,6 +177,14 @@ TEST(SimRobot, WatchdogStopsTheProgramWhenInputsStop) {
   EXPECT_FALSE(rig.robot.speedL({0.04, 0, 0, 0, 0, 0}, 0.5, 0).has_value());
 }
 
+/// Steps until the program stops: within the 0.1 s watchdog period (and a cycle) of the last write, made
+/// `sinceWrite` cycles before.
+void expectStoppedWithinThePeriod(Rig& rig, int sinceWrite) {
+  const int stopped = rig.stepUntil([](const RobotSnapshot& s) { return !s.programRunning; }, 1000);
+  ASSERT_GT(stopped, 0);
+  EXPECT_LE((stopped + sinceWrite) * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
+}
+
 TEST(SimRobot, WatchdogIsNotJudgedOnCyclesTheCellRunsLateToCatchUp) {
   Rig rig;
   rig.robot.setWatchdog("input_int_register_0", 10.0);  // 0.1 s
@@ -189,9 +197,7 @@ TEST(SimRobot, WatchdogIsNotJudgedOnCyclesTheCellRunsLateToCatchUp) {
   rig.step(20);
   EXPECT_TRUE(rig.robot.snapshot().programRunning);
   // Silence on on-time cycles trips it within the period.
-  const int stopped = rig.stepUntil([](const RobotSnapshot& s) { return !s.programRunning; }, 1000);
-  ASSERT_GT(stopped, 0);
-  EXPECT_LE((stopped + 20) * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
+  expectStoppedWithinThePeriod(rig, 20);
   EXPECT_TRUE(rig.sawEvent(ControllerEvent::Kind::Error, "watchdog"));
 }
 
@@ -208,9 +214,7 @@ TEST(SimRobot, AfterCatchingUpTheHostHasAWholePeriodToWriteAgain) {
   rig.step(20);
   EXPECT_TRUE(rig.robot.snapshot().programRunning);
   // A host that stays silent is still stopped within the period.
-  const int stopped = rig.stepUntil([](const RobotSnapshot& s) { return !s.programRunning; }, 1000);
-  ASSERT_GT(stopped, 0);
-  EXPECT_LE((stopped + 20) * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
+  expectStoppedWithinThePeriod(rig, 20);
 }
 
 TEST(SimRobot, WatchdogWaitsForItsReaderButNotForAHostThatLeft) {
@@ -240,9 +244,7 @@ TEST(SimRobot, WatchdogStopsTheProgramWhenTheWritingSessionEnds) {
   rig.robot.noteInputWritten("input_int_register_0");
   rig.robot.noteInputsPolled(true);
   rig.robot.noteInputsPolled(false);  // the host's connection closed
-  const int stopped = rig.stepUntil([](const RobotSnapshot& s) { return !s.programRunning; }, 1000);
-  ASSERT_GT(stopped, 0);
-  EXPECT_LE(stopped * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
+  expectStoppedWithinThePeriod(rig, 0);
 }
 
 struct Peak {
