@@ -7,6 +7,7 @@ add_library(skinlaser_devices
   src/rtde_client.cpp
   src/rtde_client_api.cpp
   src/rtde_client_reader.cpp
+  src/realtime_thread.cpp
   src/laser_protocol.cpp
   src/laser_control_client.cpp
   src/robot_io_laser.cpp

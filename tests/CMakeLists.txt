@@ -103,6 +103,9 @@ add_dependencies(cli_test skinlaser)
 laser_add_test(tof10120_test
   SOURCES unit/tof10120_test.cpp
   LIBS skinlaser::devices LABELS unit)
+laser_add_test(realtime_thread_test
+  SOURCES unit/realtime_thread_test.cpp
+  LIBS skinlaser::devices LABELS unit)
 laser_add_test(sim_laser_test
   SOURCES unit/sim_laser_test.cpp
   LIBS skinlaser::simcell nlohmann_json::nlohmann_json LABELS unit)

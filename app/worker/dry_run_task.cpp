@@ -60,6 +60,7 @@ class DryRun {
         motion->steps.size(), motion->shots, motion->slowed, 1e3 * motion->slowestSpeed, motion->split, motion->hops));
     if (auto r = m_robot->powerOn(); !r) return fail("robot", r.error());
     if (auto r = m_robot->startControl(); !r) return fail("robot", r.error());
+    say("control program running; " + m_robot->scheduling());
     auto visited = visitAll(plan, *motion);
     if (!visited) (void)m_robot->stopL();
     // The program ends whatever happened.

@@ -86,6 +86,7 @@ class ScanRun {
                m_robot->stateFrequency(), m_camera->description().c_str()));
     if (auto r = m_robot->powerOn(); !r) return fail("robot", r.error());
     if (auto r = m_robot->startControl(); !r) return fail("robot", r.error());
+    say("control program running; " + m_robot->scheduling());
     return {};
   }
 

@@ -174,6 +174,11 @@ RtdeHealth RtdeClient::health() const {
   return h;
 }
 
+std::string RtdeClient::readerScheduling() const {
+  std::lock_guard lock(m_impl->stateMutex);
+  return m_impl->readerScheduling;
+}
+
 bool RtdeClient::isConnected() const {
   return m_impl->linkUp;
 }

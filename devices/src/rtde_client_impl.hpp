@@ -52,6 +52,7 @@ struct RtdeClient::Impl {
   mutable std::mutex stateMutex;
   mutable std::condition_variable stateCv;
   std::string linkError = "not connected";
+  std::string readerScheduling = "not started";
   rtde::ControllerVersion controllerVersion;
   std::shared_ptr<const RtdeOutputRecipe> outputRecipe;
   std::uint8_t outputRecipeId = 0;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "devices/realtime_thread.hpp"
 #include "rtde_client_impl.hpp"
 
 namespace skinlaser::devices {
@@ -43,6 +44,11 @@ void RtdeClient::Impl::markLinkDown(const std::string& why) {
 }
 
 void RtdeClient::Impl::readerLoop() {
+  {
+    const auto realtime = makeThisThreadRealtime(params.realtimePriority);
+    std::lock_guard lock(stateMutex);
+    readerScheduling = describeThisThreadScheduling() + (realtime ? "" : " (" + realtime.error().message + ")");
+  }
   std::vector<std::uint8_t> buffer(64 * 1024);
   rtde::FrameReader frames;
   const int fd = socket.fd();

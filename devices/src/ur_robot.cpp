@@ -4,6 +4,7 @@
 
 #include <utility>
 
+#include "devices/realtime_thread.hpp"
 #include "pipeline/ur_pose.hpp"
 
 namespace skinlaser::devices {
@@ -29,6 +30,7 @@ UrRobotParams urRobotParams(const CellConfig& config, int portOffset) {
   p.rtdeFrequency = config.robot.rtdeFrequency;
   p.script.watchdogMinFrequency = config.robot.rtdeWatchdogMinFrequency;
   p.keepaliveFrequency = std::max(100.0, 5.0 * config.robot.rtdeWatchdogMinFrequency);
+  p.realtimePriority = config.robot.realtimePriority;
   p.maxStateAge = std::chrono::milliseconds(
       std::max<std::int64_t>(1, static_cast<std::int64_t>(config.safety.maxRobotStateAge * 1000.0 + 0.5)));
   return p;
@@ -36,6 +38,10 @@ UrRobotParams urRobotParams(const CellConfig& config, int portOffset) {
 
 Expected<std::unique_ptr<UrRobot>> UrRobot::connect(const UrRobotParams& params) {
   if (auto v = ur::validate(params.script); !v) return tl::unexpected(v.error());
+  if (params.realtimePriority < 0 || params.realtimePriority > kMaxRealtimePriority) {
+    return makeError(ErrorCode::InvalidArgument,
+                     "robot real-time priority must be in [0, 99], got " + std::to_string(params.realtimePriority));
+  }
   if (!(params.keepaliveFrequency > params.script.watchdogMinFrequency) || params.keepaliveFrequency > 1000.0) {
     return makeError(ErrorCode::InvalidArgument, "robot keepalive frequency must exceed the watchdog frequency (" +
                                                      std::to_string(params.script.watchdogMinFrequency) +
@@ -63,6 +69,7 @@ Expected<std::unique_ptr<UrRobot>> UrRobot::connect(const UrRobotParams& params)
   RtdeClientParams rtdeParams;
   rtdeParams.connectTimeout = params.connectTimeout;
   rtdeParams.historyCapacity = params.historyCapacity;
+  rtdeParams.realtimePriority = params.realtimePriority;
   // The client's own gap check at least as lenient as maxStateAge at the highest rate; toState() then
   // applies maxStateAge itself, whatever the rate.
   rtdeParams.stalePeriods =
@@ -309,6 +316,11 @@ Expected<void> UrRobot::reconnect() {
   return {};
 }
 
+std::string UrRobot::scheduling() const {
+  std::lock_guard lock(m_keepaliveMutex);
+  return "keepalive " + m_keepaliveScheduling + ", state reader " + m_rtde->readerScheduling();
+}
+
 void UrRobot::startKeepalive() {
   stopKeepalive();
   {
@@ -331,7 +343,9 @@ void UrRobot::keepaliveLoop() {
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(1.0 / m_params.keepaliveFrequency));
   auto next = std::chrono::steady_clock::now();
+  const auto realtime = makeThisThreadRealtime(m_params.realtimePriority);
   std::unique_lock lock(m_keepaliveMutex);
+  m_keepaliveScheduling = describeThisThreadScheduling() + (realtime ? "" : " (" + realtime.error().message + ")");
   while (!m_keepaliveStop) {
     next += period;
     if (m_keepaliveWake.wait_until(lock, next, [this] { return m_keepaliveStop; })) break;

@@ -99,7 +99,7 @@ bool sameRobot(const RobotConfig& a, const RobotConfig& b) {
   return a.host == b.host && a.ports.dashboard == b.ports.dashboard && a.ports.primary == b.ports.primary &&
          a.ports.secondary == b.ports.secondary && a.ports.rtde == b.ports.rtde && a.controller == b.controller &&
          a.rtdeFrequency == b.rtdeFrequency && a.rtdeWatchdogMinFrequency == b.rtdeWatchdogMinFrequency &&
-         a.maxToolSpeedNearFace == b.maxToolSpeedNearFace;
+         a.maxToolSpeedNearFace == b.maxToolSpeedNearFace && a.realtimePriority == b.realtimePriority;
 }
 
 bool sameTof(const TofSensorConfig& a, const TofSensorConfig& b) {
@@ -508,7 +508,7 @@ void readRobot(Reader& rd, const toml::table& root, RobotConfig& robot) {
   const std::string p = "robot";
   rd.checkKeys(*t, p,
                {"host", "controller", "rtde_frequency_hz", "rtde_watchdog_min_frequency_hz",
-                "max_tool_speed_near_face_m_per_s", "ports"});
+                "max_tool_speed_near_face_m_per_s", "realtime_priority", "ports"});
   rd.string(*t, p, "host", robot.host);
   std::string controller;
   if (rd.string(*t, p, "controller", controller)) {
@@ -524,6 +524,7 @@ void readRobot(Reader& rd, const toml::table& root, RobotConfig& robot) {
   rd.number(*t, p, "rtde_frequency_hz", robot.rtdeFrequency);
   rd.number(*t, p, "rtde_watchdog_min_frequency_hz", robot.rtdeWatchdogMinFrequency);
   rd.number(*t, p, "max_tool_speed_near_face_m_per_s", robot.maxToolSpeedNearFace);
+  rd.integer(*t, p, "realtime_priority", robot.realtimePriority, 0, 99);
   if (const toml::table* ports = rd.table(*t, p, "ports")) {
     const std::string pp = "robot.ports";
     rd.checkKeys(*ports, pp, {"dashboard", "primary", "secondary", "rtde"});
@@ -759,6 +760,7 @@ void validateImpl(const CellConfig& c, const Diagnostics& diag) {
   ck.range("robot.rtde_watchdog_min_frequency_hz", robot.rtdeWatchdogMinFrequency, 0.0, robot.rtdeFrequency, true,
            false, "Hz (at most robot.rtde_frequency_hz)");
   ck.positive("robot.max_tool_speed_near_face_m_per_s", robot.maxToolSpeedNearFace, 0.25, "m/s");
+  ck.intRange("robot.realtime_priority", robot.realtimePriority, 0, 99);
 
   // end-effector
   const EndEffectorConfig& ee = c.endEffector;
@@ -977,6 +979,8 @@ std::string toToml(const CellConfig& c) {
     << "  # robot stops if our RTDE input is slower; (0, rtde_frequency_hz]\n"
     << "max_tool_speed_near_face_m_per_s = " << f(r.maxToolSpeedNearFace)
     << "  # within safety.free_distance_m of the skin; (0, 0.25]\n"
+    << "realtime_priority = " << r.realtimePriority
+    << "  # SCHED_FIFO priority of the RTDE keepalive and reader threads, [1, 99]; 0 = normal scheduling\n"
     << "\n[robot.ports]  # TCP ports on robot.host, [1, 65535], all different\n"
     << "dashboard = " << r.ports.dashboard << "\n"
     << "primary = " << r.ports.primary << "\n"

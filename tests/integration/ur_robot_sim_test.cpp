@@ -12,6 +12,7 @@
 #include <thread>
 #include <variant>
 
+#include "devices/realtime_thread.hpp"
 #include "devices/robot_io_laser.hpp"
 #include "devices/tcp_socket.hpp"
 #include "devices/ur_robot.hpp"
@@ -54,6 +55,14 @@ void prepare(UrRobot& robot) {
   ASSERT_TRUE(on) << on.error().message;
   auto started = robot.startControl();
   ASSERT_TRUE(started) << started.error().message;
+  // The threads that feed the watchdog run under SCHED_FIFO wherever this process may use it.
+  bool mayUseFifo = false;
+  std::thread([&] { mayUseFifo = devices::makeThisThreadRealtime(80).has_value(); }).join();
+  if (mayUseFifo) {
+    EXPECT_EQ(robot.scheduling(), "keepalive SCHED_FIFO 80, state reader SCHED_FIFO 80");
+  } else {
+    EXPECT_NE(robot.scheduling().find("normal (SCHED_FIFO 80 refused"), std::string::npos) << robot.scheduling();
+  }
   auto q = checkReachable(lineStart(), robot.state().q);
   ASSERT_TRUE(q) << q.error().message;
   auto moved = robot.moveJ(*q, 1.5, 3.0);

@@ -238,6 +238,28 @@ TEST(SimRobot, WatchdogWaitsForItsReaderButNotForAHostThatLeft) {
   EXPECT_LE(k * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
 }
 
+TEST(SimRobot, AfterTheWholeMachineStalledTheHostHasAPeriodFromTheReadersWake) {
+  Rig rig;
+  rig.robot.setWatchdog("input_int_register_0", 10.0);  // 0.1 s
+  rig.robot.noteInputWritten("input_int_register_0");
+  rig.robot.noteInputsPolled(true);
+  // Nothing ran for 0.2 s, neither the host nor the cell's reader; the reader wakes first and finds nothing.
+  rig.step(100);
+  rig.robot.noteInputsPolled(true);
+  rig.step(5);
+  rig.robot.noteInputsPolled(true);
+  EXPECT_TRUE(rig.robot.snapshot().programRunning) << "the host was blamed for the machine's stall";
+  // The host stays silent: stopped a period after the reader woke, not later.
+  int k = 0;
+  for (; k < 200 && rig.robot.snapshot().programRunning; ++k) {
+    rig.step(1);
+    rig.robot.noteInputsPolled(true);
+  }
+  EXPECT_FALSE(rig.robot.snapshot().programRunning);
+  EXPECT_LE((5 + k) * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
+  EXPECT_GE((5 + k) * rig.robot.controlPeriod(), 0.1 - 2 * rig.robot.controlPeriod());
+}
+
 TEST(SimRobot, WatchdogStopsTheProgramWhenTheWritingSessionEnds) {
   Rig rig;
   rig.robot.setWatchdog("input_int_register_0", 10.0);

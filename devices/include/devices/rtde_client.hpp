@@ -31,6 +31,7 @@ struct RtdeClientParams {
   std::chrono::milliseconds sendTimeout{500};
   std::size_t historyCapacity = 2048;  ///< packages kept for takeHistory(); the oldest are dropped
   double stalePeriods = 2.0;           ///< a reading older than this many output periods is stale
+  int realtimePriority = 0;            ///< SCHED_FIFO priority of the reader thread; 0 = normal scheduling
 };
 
 /// The names and controller-confirmed types of the output recipe.
@@ -121,6 +122,8 @@ class RtdeClient {
   void setStateCallback(std::function<void(const RtdeState&)> callback);
 
   RtdeHealth health() const;
+  /// How the reader thread is scheduled: "SCHED_FIFO 80", "normal", or "normal (<why the priority was refused>)".
+  std::string readerScheduling() const;
   bool isConnected() const;
   /// Closes the connection (if any), connects again and restores the recipes and the started state. Input
   /// recipe ids returned before stay valid (they are mapped to the new connection's ids).

@@ -53,6 +53,9 @@ struct UrRobotParams {
   std::chrono::milliseconds startTimeout{5000};    ///< upload until the program reports READY
   std::chrono::milliseconds maxStateAge{20};       ///< older state is stale (SafetyConfig::maxRobotStateAge)
   std::size_t historyCapacity = 8192;              ///< states kept for takeHistory() (16 s at 500 Hz)
+  /// SCHED_FIFO priority of the keepalive and the RTDE reader threads (ur_rtde runs its threads so too);
+  /// 0 = normal scheduling. Refused (no CAP_SYS_NICE) they run normally and scheduling() says why.
+  int realtimePriority = 80;
 };
 
 /// The driver parameters for the robot of a cell configuration, with every port shifted by portOffset.
@@ -111,6 +114,9 @@ class UrRobot : public RobotIo {
   /// Every state since the last call, oldest first (bounded; for logging and path-error scoring).
   std::vector<UrRobotState> takeHistory();
   RtdeHealth rtdeHealth() const;
+  /// How the threads that feed the watchdog and read the state are scheduled, e.g.
+  /// "keepalive SCHED_FIFO 80, state reader SCHED_FIFO 80".
+  std::string scheduling() const;
   /// Runtime exceptions and other robot messages from the primary interface since the last call.
   std::vector<ur::ReceivedMessage> takeMessages();
 
@@ -190,9 +196,10 @@ class UrRobot : public RobotIo {
   std::chrono::steady_clock::time_point m_issuedAt;  ///< when the latest command was written (m_writeMutex)
   std::atomic<bool> m_controlStarted{false};
 
-  std::mutex m_keepaliveMutex;
+  mutable std::mutex m_keepaliveMutex;
   std::condition_variable m_keepaliveWake;
   bool m_keepaliveStop = false;
+  std::string m_keepaliveScheduling = "not started";
   std::thread m_keepalive;
 };
 

@@ -253,8 +253,13 @@ void SimRobot::noteInputWritten(const std::string& inputName) {
 
 void SimRobot::noteInputsPolled(bool connected) {
   std::lock_guard lock(m_impl->mutex);
-  m_impl->watchdog.readerReporting = connected;
-  m_impl->watchdog.readerPolled = m_impl->now();
+  Impl::Watchdog& w = m_impl->watchdog;
+  const double t = m_impl->now();
+  // A reader that was not scheduled for half a period: the machine stalled, and the host with it.
+  if (connected && w.readerReporting && w.armed && t - w.readerPolled > 0.5 * w.period)
+    w.graceUntil = std::max(w.graceUntil, t + w.period);
+  w.readerReporting = connected;
+  w.readerPolled = t;
 }
 
 void SimRobot::setEventSink(std::function<void(const ControllerEvent&)> sink) {

@@ -27,9 +27,10 @@ struct SimRobot::Impl {
     bool armed = false;
     std::string input;
     double period = 0, lastWrite = 0;
-    /// Controller time until which no trip is judged: a period after the control loop last ran late.
-    /// The simulated controller shares its machine with the host; when the machine stalls it catches up
-    /// its cycles in a burst, before the host (stalled too) has had a chance to write again.
+    /// Controller time until which no trip is judged: a period after the control loop last ran late, or
+    /// after the reader of the inputs went unscheduled for half a period. The simulated controller shares
+    /// its machine with the host; when the machine stalls it catches up its cycles in a burst, and its
+    /// reader wakes, before the host (stalled too) has had a chance to write again.
     double graceUntil = 0;
     bool readerReporting = false;  ///< an RTDE session with input recipes reports its reads
     double readerPolled = 0;       ///< controller time of its last read

@@ -42,6 +42,7 @@ struct RobotConfig {
   double rtdeFrequency = 500.0;            ///< Hz, RTDE output rate, (0, controlRateHz(controller)]
   double rtdeWatchdogMinFrequency = 10.0;  ///< Hz, the controller stops the robot below this input rate
   double maxToolSpeedNearFace = 0.05;      ///< m/s, limit of the tool speed inside the free-zone distance
+  int realtimePriority = 80;               ///< SCHED_FIFO priority of the threads that feed the watchdog; 0 = normal
 };
 
 /// One TOF10120 distance sensor on the end-effector. It measures along `direction` from `position`.
