@@ -28,8 +28,11 @@ BUILD_PKGS=(
 RUNTIME_TEST_PKGS=(
   xvfb xdotool imagemagick   # GUI test under a virtual display
 )
+BENCH_PKGS=(
+  python3-open3d   # the peer of the registration and frame-rate benchmarks (Open3D 0.16, /usr/bin/python3)
+)
 
-want=("${BUILD_PKGS[@]}" "${RUNTIME_TEST_PKGS[@]}")
+want=("${BUILD_PKGS[@]}" "${RUNTIME_TEST_PKGS[@]}" "${BENCH_PKGS[@]}")
 missing=()
 for p in "${want[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
