@@ -13,6 +13,7 @@ BUILD_PKGS=(
   libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0   # EGL + OpenGL (Mesa llvmpipe for headless)
   libimgui-dev         # Dear ImGui with GLFW + OpenGL3 backends
   libglfw3-dev         # desktop window
+  libx11-dev libxi-dev # XInput 2.2 raw touch events for the two-finger gestures (GLFW has no touch input)
   fonts-dejavu-core    # the console's UI font (DejaVu Sans)
   libdlib-dev libdlib-data   # HOG face detector + 68-point shape predictor model
   libcli11-dev         # command line

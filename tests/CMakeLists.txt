@@ -47,7 +47,7 @@ laser_add_test(scan_steps_test
           unit/reconstruction_steps_test.cpp unit/registration_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(render_test
-  SOURCES unit/render_camera_test.cpp unit/image_compare_test.cpp unit/plan_markers_test.cpp
+  SOURCES unit/render_camera_test.cpp unit/image_compare_test.cpp unit/plan_markers_test.cpp unit/touch_gesture_test.cpp
   LIBS skinlaser::render LABELS unit)
 if(LASER_BUILD_GL_TESTS)
   laser_add_test(render_gltest

@@ -99,8 +99,18 @@ Expected<void> CloudView::frame(render::Window& window, float left, float top, f
   const ImGuiIO& io = ImGui::GetIO();
   const bool over = !io.WantCaptureMouse && io.MousePos.x >= left && io.MousePos.x < left + width &&
                     io.MousePos.y >= top && io.MousePos.y < top + height;
+  // Two fingers pan (their midpoint) and pinch (their spread) where their midpoint is over the view; from
+  // the second finger's touch until all are lifted the first finger (ImGui's mouse) does not orbit.
+  const std::vector<render::TouchPoint> touches = window.touches();
+  const render::TwoFingerStep fingers = m_gesture.update(touches);
+  const bool fingersOver = fingers.centre.x() >= left && fingers.centre.x() < left + width &&
+                           fingers.centre.y() >= top && fingers.centre.y() < top + height;
+  if (fingers.moved && fingersOver) {
+    m_camera.pan(fingers.pan.x() / height, fingers.pan.y() / height);
+    m_camera.zoom(fingers.pinch);
+  }
   if (over) {
-    if (m_leftDragOrbits && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
+    if (m_leftDragOrbits && !m_gesture.holding() && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2.0f)) {
       m_camera.orbit(-io.MouseDelta.x * kOrbitPerPixel, io.MouseDelta.y * kOrbitPerPixel);
     }
     if (ImGui::IsMouseDragging(ImGuiMouseButton_Right, 2.0f) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 2.0f)) {

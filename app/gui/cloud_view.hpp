@@ -1,13 +1,14 @@
 #pragma once
 // The console's 3D view: the face cloud drawn with the render library's drawables, an orbit camera that
-// one finger (or the left mouse button) turns, two fingers / the right button pan and a pinch / the wheel
-// zooms, plus on-screen buttons for touchscreens without multi-touch gestures. Runs on the UI thread.
+// one finger (or the left mouse button) turns, two fingers (or the right button) pan and a pinch (or the
+// wheel) zooms, plus on-screen buttons for touchscreens that report one finger only. Runs on the UI thread.
 #include <optional>
 
 #include "pipeline/cloud.hpp"
 #include "pipeline/screen_selection.hpp"
 #include "render/camera.hpp"
 #include "render/drawables.hpp"
+#include "render/touch_gesture.hpp"
 #include "render/window.hpp"
 
 namespace skinlaser::app {
@@ -50,6 +51,7 @@ class CloudView {
   std::optional<render::PointCloudDrawable> m_drawable;
   std::optional<render::MeshDrawable> m_overlay;
   render::OrbitCamera m_camera;
+  render::TwoFingerGesture m_gesture;
   Eigen::Vector3f m_lo = Eigen::Vector3f::Zero(), m_hi = Eigen::Vector3f::Zero();
   float m_spacing = 0.002f;
   float m_aspect = 1.0f;

@@ -364,6 +364,7 @@ void Console::frame(render::Window& window) {
   m_controls.clear();
   m_status = m_runner.status();
   m_cell = m_monitor->report();
+  m_touchInput = window.touchInput();
   pickUpResults(window);
   const ImGuiIO& io = ImGui::GetIO();
   const float width = io.DisplaySize.x, height = io.DisplaySize.y;
@@ -843,6 +844,7 @@ std::string Console::describeState() const {
       s << " " << (std::isfinite(d) ? d * 1e3 : std::isinf(d) ? 9999.0 : -1.0);
     s << "\n";
   }
+  s << "touch_input " << m_touchInput << "\n";
   if (m_dryRun) s << "dry_run visited " << m_dryRun->visited.load() << " of " << m_dryRun->total.load() << "\n";
   for (const auto& [name, r] : m_controls) {
     s << "control " << name << " " << r[0] << " " << r[1] << " " << r[2] << " " << r[3] << "\n";

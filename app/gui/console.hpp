@@ -107,6 +107,7 @@ class Console {
   TaskRunner::Status m_status;             ///< the runner's status, read at the start of each frame
   std::unique_ptr<CellMonitor> m_monitor;  ///< what the devices report (robot, laser, TOF)
   CellReport m_cell;                       ///< its report, read at the start of each frame
+  std::string m_touchInput;                ///< the window's touch source (for the state export)
   std::shared_ptr<ScanOutcome> m_pending;  ///< written by the task; taken by the UI
   std::shared_ptr<PlanOutcome> m_pendingPlan;
   std::shared_ptr<DryRunProgress> m_dryRun;  ///< shots the dry run reached (read while it runs)

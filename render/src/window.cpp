@@ -14,6 +14,8 @@
 #include <filesystem>
 #include <string>
 
+#include "x11_touch.hpp"
+
 namespace skinlaser::render {
 namespace {
 
@@ -25,7 +27,11 @@ void onGlfwError(int code, const char* text) {
 
 class GlfwWindow final : public Window {
  public:
-  explicit GlfwWindow(GLFWwindow* window) : m_window(window) {}
+  explicit GlfwWindow(GLFWwindow* window) : m_window(window) {
+    std::string why;
+    m_touch = detail::X11Touch::open(why);
+    m_touchInput = m_touch ? m_touch->description() : why;
+  }
   ~GlfwWindow() override {
     glfwMakeContextCurrent(m_window);
     ImGui_ImplOpenGL3_Shutdown();
@@ -47,12 +53,27 @@ class GlfwWindow final : public Window {
   bool shouldClose() const override { return glfwWindowShouldClose(m_window) != 0; }
   void requestClose() override { glfwSetWindowShouldClose(m_window, GLFW_TRUE); }
   void pollEvents(double seconds) override {
+    // The touch connection does not wake GLFW's wait: while a finger is down, wait a frame at most.
+    if (m_touch && !m_touch->touches().empty()) seconds = std::min(seconds, 1.0 / 60.0);
     if (seconds > 0) {
       glfwWaitEventsTimeout(seconds);
     } else {
       glfwPollEvents();
     }
+    if (m_touch) {
+      m_touch->poll();
+      m_touchInput = m_touch->description();
+    }
   }
+  std::vector<TouchPoint> touches() const override {
+    if (!m_touch) return {};
+    int x = 0, y = 0;
+    glfwGetWindowPos(m_window, &x, &y);
+    std::vector<TouchPoint> out = m_touch->touches();
+    for (TouchPoint& t : out) t.position -= Eigen::Vector2f(static_cast<float>(x), static_cast<float>(y));
+    return out;
+  }
+  std::string touchInput() const override { return m_touchInput; }
   Eigen::Vector2i framebufferSize() const override {
     int w = 0, h = 0;
     glfwGetFramebufferSize(m_window, &w, &h);
@@ -114,6 +135,8 @@ class GlfwWindow final : public Window {
   void swap() override { glfwSwapBuffers(m_window); }
 
  private:
+  std::unique_ptr<detail::X11Touch> m_touch;
+  std::string m_touchInput;
   GLFWwindow* m_window;
 };
 

@@ -163,6 +163,8 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
       << readFile(state);
   EXPECT_TRUE(waitForState(state, "cell_laser", "STANDBY fault none", 30s)) << readFile(state);
   EXPECT_TRUE(waitForState(state, "cell_zone", "free", 30s)) << readFile(state);
+  // Touch comes from XInput 2.2 raw events; Xvfb has the extension but no touchscreen.
+  EXPECT_TRUE(waitForState(state, "touch_input", "XInput 2.2: no touchscreen", 10s)) << readFile(state);
   screenshot("01_start");
 
   // Scan: the task runs on the worker thread while the window keeps drawing.

@@ -185,6 +185,17 @@ void expectStoppedWithinThePeriod(Rig& rig, int sinceWrite) {
   EXPECT_LE((stopped + sinceWrite) * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
 }
 
+/// Cycles until the program stops with the reader of the inputs polling every cycle (at most 200).
+int cyclesUntilStoppedWhileReading(Rig& rig) {
+  int k = 0;
+  for (; k < 200 && rig.robot.snapshot().programRunning; ++k) {
+    rig.step(1);
+    rig.robot.noteInputsPolled(true);
+  }
+  EXPECT_FALSE(rig.robot.snapshot().programRunning);
+  return k;
+}
+
 TEST(SimRobot, WatchdogIsNotJudgedOnCyclesTheCellRunsLateToCatchUp) {
   Rig rig;
   rig.robot.setWatchdog("input_int_register_0", 10.0);  // 0.1 s
@@ -229,12 +240,7 @@ TEST(SimRobot, WatchdogWaitsForItsReaderButNotForAHostThatLeft) {
   rig.robot.noteInputWritten("input_int_register_0");
   rig.robot.noteInputsPolled(true);
   // Then it keeps reading and sees nothing: stopped within the period.
-  int k = 0;
-  for (; k < 200 && rig.robot.snapshot().programRunning; ++k) {
-    rig.step(1);
-    rig.robot.noteInputsPolled(true);
-  }
-  EXPECT_FALSE(rig.robot.snapshot().programRunning);
+  const int k = cyclesUntilStoppedWhileReading(rig);
   EXPECT_LE(k * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
 }
 
@@ -250,12 +256,7 @@ TEST(SimRobot, AfterTheWholeMachineStalledTheHostHasAPeriodFromTheReadersWake) {
   rig.robot.noteInputsPolled(true);
   EXPECT_TRUE(rig.robot.snapshot().programRunning) << "the host was blamed for the machine's stall";
   // The host stays silent: stopped a period after the reader woke, not later.
-  int k = 0;
-  for (; k < 200 && rig.robot.snapshot().programRunning; ++k) {
-    rig.step(1);
-    rig.robot.noteInputsPolled(true);
-  }
-  EXPECT_FALSE(rig.robot.snapshot().programRunning);
+  const int k = cyclesUntilStoppedWhileReading(rig);
   EXPECT_LE((5 + k) * rig.robot.controlPeriod(), 0.1 + 2 * rig.robot.controlPeriod());
   EXPECT_GE((5 + k) * rig.robot.controlPeriod(), 0.1 - 2 * rig.robot.controlPeriod());
 }

@@ -6,10 +6,12 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "pipeline/error.hpp"
 #include "pipeline/image.hpp"
 #include "render/render_context.hpp"
+#include "render/touch_gesture.hpp"
 
 namespace skinlaser::render {
 
@@ -38,6 +40,11 @@ class Window : public RenderContext {
   /// Processes the window system's events (input reaches ImGui's IO), waiting up to `seconds` for one
   /// (0: returns at once), so that an idle console does not spin.
   virtual void pollEvents(double seconds = 0.0) = 0;
+  /// The fingers on a touchscreen now (pixels, origin at the window's top-left corner), read by
+  /// pollEvents(); empty without a touchscreen. The first finger also moves the pointer (ImGui's mouse).
+  virtual std::vector<TouchPoint> touches() const = 0;
+  /// Where touches come from, or why there are none: "XInput 2.2: touchscreen ... (device 11)".
+  virtual std::string touchInput() const = 0;
   /// Framebuffer size in pixels (may differ from the window size on scaled displays).
   virtual Eigen::Vector2i framebufferSize() const = 0;
   /// Binds the window's framebuffer, sets the viewport to all of it, clears colour (RGBA 0..1) and depth,
