@@ -26,8 +26,8 @@ CellMonitorParams cellMonitorParams(const CellConfig& config, const std::array<s
   CellMonitorParams p;
   p.robotHost = robot.host;
   p.rtdePort = robot.ports.rtde;
-  p.laser.host = robot.host;
-  p.laser.port = static_cast<std::uint16_t>(devices::kDefaultLaserControlPort + config.sim.portOffset);
+  p.laser.host = config.laser.controlHost;
+  p.laser.port = static_cast<std::uint16_t>(config.laser.controlPort + config.sim.portOffset);
   for (std::size_t i = 0; i < 3; ++i) {
     const TofSensorConfig& sensor = config.endEffector.tof[i];
     p.tofDevices[i] = sensor.simulated() ? simulatedTofDevices[i] : sensor.device;
@@ -151,8 +151,9 @@ void CellMonitor::pollRobot(Devices& d, CellReport& r, std::chrono::steady_clock
       robot.error = where + client.error().message;
       return;
     }
-    auto recipe = (*client)->setupOutputs({"robot_mode", "safety_mode", "runtime_state", "actual_TCP_pose"},
-                                          std::min(m_params.rtdeFrequency, (*client)->maxFrequency()));
+    auto recipe = (*client)->setupOutputs(
+        {devices::kModeOutputs[0], devices::kModeOutputs[1], devices::kModeOutputs[2], "actual_TCP_pose"},
+        std::min(m_params.rtdeFrequency, (*client)->maxFrequency()));
     if (!recipe) {
       robot.error = where + recipe.error().message;
       return;
@@ -169,9 +170,10 @@ void CellMonitor::pollRobot(Devices& d, CellReport& r, std::chrono::steady_clock
   robot.error = robot.stale ? (reading.staleReason.empty() ? "no state yet" : reading.staleReason) : "";
   if (!reading.state) return;
   const devices::RtdeState& s = *reading.state;
-  robot.mode = static_cast<devices::ur::RobotMode>(s.get<std::int32_t>("robot_mode").value_or(0));
-  robot.safety = static_cast<devices::ur::SafetyMode>(s.get<std::int32_t>("safety_mode").value_or(1));
-  robot.runtime = static_cast<devices::ur::RuntimeState>(s.get<std::uint32_t>("runtime_state").value_or(1));
+  const devices::UrModes modes = devices::modesOf(s);
+  robot.mode = modes.robot;
+  robot.safety = modes.safety;
+  robot.runtime = modes.runtime;
   if (auto pose = s.get<devices::rtde::Vector6d>("actual_TCP_pose")) robot.T_B_E = fromUrPose(UrPose{*pose});
 }
 

@@ -19,6 +19,14 @@ std::string outputRegister(const ur::ControlScriptParams& script, int index) {
 
 }  // namespace
 
+UrModes modesOf(const RtdeState& s) {
+  UrModes m;
+  if (auto v = s.get<std::int32_t>(kModeOutputs[0])) m.robot = static_cast<ur::RobotMode>(*v);
+  if (auto v = s.get<std::int32_t>(kModeOutputs[1])) m.safety = static_cast<ur::SafetyMode>(*v);
+  if (auto v = s.get<std::uint32_t>(kModeOutputs[2])) m.runtime = static_cast<RuntimeState>(*v);
+  return m;
+}
+
 UrRobotParams urRobotParams(const CellConfig& config, int portOffset) {
   UrRobotParams p;
   p.host = config.robot.host;
@@ -181,11 +189,12 @@ UrRobotState UrRobot::toState(const RtdeState& s, const RtdeReading* reading) co
   out.q = vec("actual_q");
   out.qd = vec("actual_qd");
   out.tcpSpeed = vec("actual_TCP_speed");
-  out.robotMode = static_cast<ur::RobotMode>(s.get<std::int32_t>("robot_mode").value_or(0));
-  out.safetyMode = static_cast<ur::SafetyMode>(s.get<std::int32_t>("safety_mode").value_or(1));
+  const UrModes modes = modesOf(s);
+  out.robotMode = modes.robot;
+  out.safetyMode = modes.safety;
   out.safetyStatusBits = s.get<std::uint32_t>("safety_status_bits").value_or(0);
   out.robotStatusBits = s.get<std::uint32_t>("robot_status_bits").value_or(0);
-  out.runtimeState = static_cast<RuntimeState>(s.get<std::uint32_t>("runtime_state").value_or(1));
+  out.runtimeState = modes.runtime;
   out.speedScaling = s.get<double>("speed_scaling").value_or(0.0);
   out.digitalInputs = s.get<std::uint64_t>("actual_digital_input_bits").value_or(0);
   out.digitalOutputs = s.get<std::uint64_t>("actual_digital_output_bits").value_or(0);

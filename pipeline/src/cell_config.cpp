@@ -129,7 +129,8 @@ bool sameLaser(const LaserConfig& a, const LaserConfig& b) {
          l.minRepetitionRate == m.minRepetitionRate && l.maxRepetitionRate == m.maxRepetitionRate &&
          l.maxFluenceJPerCm2 == m.maxFluenceJPerCm2 && a.defaults.spotDiameter == b.defaults.spotDiameter &&
          a.defaults.pulseEnergy == b.defaults.pulseEnergy && a.defaults.repetitionRate == b.defaults.repetitionRate &&
-         a.trigger.kind == b.trigger.kind && a.trigger.digitalOutput == b.trigger.digitalOutput;
+         a.trigger.kind == b.trigger.kind && a.trigger.digitalOutput == b.trigger.digitalOutput &&
+         a.controlHost == b.controlHost && a.controlPort == b.controlPort;
 }
 
 bool sameSafety(const SafetyConfig& a, const SafetyConfig& b) {
@@ -610,7 +611,9 @@ void readLaser(Reader& rd, const toml::table& root, LaserConfig& laser) {
   const toml::table* t = rd.table(root, "", "laser");
   if (!t) return;
   const std::string p = "laser";
-  rd.checkKeys(*t, p, {"trigger", "limits", "defaults"}, kFluenceNote);
+  rd.checkKeys(*t, p, {"trigger", "control_host", "control_port", "limits", "defaults"}, kFluenceNote);
+  rd.string(*t, p, "control_host", laser.controlHost);
+  rd.integer(*t, p, "control_port", laser.controlPort, 1, kMaxPort);
   std::string trigger;
   if (rd.string(*t, p, "trigger", trigger)) {
     auto parsed = parseLaserTrigger(trigger);
@@ -707,6 +710,11 @@ class Checker {
   void positive(const std::string& key, double v, double hi, const std::string& unit = {}) const {
     range(key, v, 0.0, hi, true, false, unit);
   }
+  void host(const std::string& key, const std::string& v) const {
+    if (v.empty()) fail(key, "must not be empty");
+    if (v.find_first_of(" \t\r\n") != std::string::npos)
+      fail(key, "must be a host name or IP address without spaces, got \"" + v + "\"");
+  }
   void intRange(const std::string& key, int v, int lo, int hi) const {
     if (v < lo || v > hi)
       m_diag.fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
@@ -740,9 +748,7 @@ void validateImpl(const CellConfig& c, const Diagnostics& diag) {
 
   // robot
   const RobotConfig& robot = c.robot;
-  if (robot.host.empty()) ck.fail("robot.host", "must not be empty");
-  if (robot.host.find_first_of(" \t\r\n") != std::string::npos)
-    ck.fail("robot.host", "must be a host name or IP address without spaces, got \"" + robot.host + "\"");
+  ck.host("robot.host", robot.host);
   const std::pair<const char*, int> ports[] = {{"robot.ports.dashboard", robot.ports.dashboard},
                                                {"robot.ports.primary", robot.ports.primary},
                                                {"robot.ports.secondary", robot.ports.secondary},
@@ -794,6 +800,8 @@ void validateImpl(const CellConfig& c, const Diagnostics& diag) {
 
   // laser
   const LaserLimits& lim = c.laser.limits;
+  ck.host("laser.control_host", c.laser.controlHost);
+  ck.intRange("laser.control_port", c.laser.controlPort, 1, kMaxPort);
   ck.positive("laser.limits.min_spot_diameter_m", lim.minSpotDiameter, 0.05, "m");
   ck.range("laser.limits.max_spot_diameter_m", lim.maxSpotDiameter, lim.minSpotDiameter, 0.05, false, false,
            "m (min_spot_diameter_m to 0.05)");
@@ -894,6 +902,9 @@ void validateImpl(const CellConfig& c, const Diagnostics& diag) {
     if (port + sim.portOffset > kMaxPort)
       ck.fail("sim.port_offset",
               std::string(key) + " + port_offset = " + std::to_string(port + sim.portOffset) + " exceeds 65535");
+  if (c.laser.controlPort + sim.portOffset > kMaxPort)
+    ck.fail("sim.port_offset", "laser.control_port + port_offset = " +
+                                   std::to_string(c.laser.controlPort + sim.portOffset) + " exceeds 65535");
 }
 
 }  // namespace
@@ -1024,6 +1035,8 @@ std::string toToml(const CellConfig& c) {
   const LaserConfig& l = c.laser;
   o << "\n[laser]\n"
     << "trigger = " << tomlString(toString(l.trigger)) << "  # \"sim\" or \"robot-digital-output:<n>\", n in 0..7\n"
+    << "control_host = " << tomlString(l.controlHost) << "  # the laser's remote-control interface (its state)\n"
+    << "control_port = " << l.controlPort << "  # [1, 65535]\n"
     << "\n[laser.limits]\n"
     << "min_spot_diameter_m = " << f(l.limits.minSpotDiameter) << "\n"
     << "max_spot_diameter_m = " << f(l.limits.maxSpotDiameter) << "\n"

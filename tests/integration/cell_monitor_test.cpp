@@ -48,7 +48,13 @@ TEST(CellMonitor, ParamsComeFromTheConfigWithThePortOffset) {
   config.endEffector.tof[1].device = "/dev/ttyUSB1";
   const auto p = app::cellMonitorParams(config, {"/dev/pts/7", "/dev/pts/8", "/dev/pts/9"});
   EXPECT_EQ(p.rtdePort, 30004 + 300);
+  EXPECT_EQ(p.laser.host, "127.0.0.1");
   EXPECT_EQ(p.laser.port, 30200 + 300);
+  config.laser.controlHost = "laser.cell.local";
+  config.laser.controlPort = 4000;
+  const auto own = app::cellMonitorParams(config, {"/dev/pts/7", "/dev/pts/8", "/dev/pts/9"});
+  EXPECT_EQ(own.laser.host, "laser.cell.local") << "the laser has its own address, not the robot's";
+  EXPECT_EQ(own.laser.port, 4000 + 300);
   EXPECT_EQ(p.tofDevices[0], "/dev/pts/7");
   EXPECT_EQ(p.tofDevices[1], "/dev/ttyUSB1") << "a sensor's own device wins over the simulated one";
   EXPECT_EQ(p.tofDevices[2], "/dev/pts/9");

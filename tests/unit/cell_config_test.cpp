@@ -56,6 +56,8 @@ TEST(CellConfig, NonDefaultRoundTrip) {
   d.robot.controller = ControllerGeneration::Cb3;
   d.robot.rtdeFrequency = 125.0;
   d.robot.realtimePriority = 0;
+  d.laser.controlHost = "10.0.0.31";
+  d.laser.controlPort = 4000;
   d.endEffector.T_E_C = makePose(rotX(0.1) * rotZ(1.3), {0.01, -0.0723, 0.0451});
   d.endEffector.tof[1].direction = Eigen::Vector3d(0.05, -0.02, 1.0).normalized();
   d.endEffector.tof[2].device = "/dev/ttyUSB2";
@@ -183,6 +185,10 @@ TEST(CellConfig, OutOfRange) {
   EXPECT_CONTAINS(e, "robot.ports.rtde: must be in [1, 65535], got 70000");
   e = errorOf("[robot.ports]\nprimary = 29999\n");
   EXPECT_CONTAINS(e, "robot.ports.primary: must differ from robot.ports.dashboard");
+  e = errorOf("[laser]\ncontrol_port = 0\n");
+  EXPECT_CONTAINS(e, "laser.control_port: must be in [1, 65535], got 0");
+  e = errorOf("[laser]\ncontrol_host = \"a b\"\n");
+  EXPECT_CONTAINS(e, "laser.control_host: must be a host name or IP address without spaces");
   e = errorOf("[robot]\nrealtime_priority = 100\n");
   EXPECT_CONTAINS(e, "robot.realtime_priority: must be in [0, 99], got 100");
   e = errorOf("[robot.ports]\nprimary = 29999\n");

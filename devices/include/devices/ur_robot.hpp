@@ -61,6 +61,17 @@ struct UrRobotParams {
 /// The driver parameters for the robot of a cell configuration, with every port shifted by portOffset.
 UrRobotParams urRobotParams(const CellConfig& config, int portOffset = 0);
 
+/// The robot mode, safety mode and program state of an RTDE package whose output recipe holds
+/// robot_mode, safety_mode and runtime_state (kModeOutputs); a missing one reads as DISCONNECTED, NORMAL
+/// and STOPPED.
+struct UrModes {
+  ur::RobotMode robot = ur::RobotMode::Disconnected;
+  ur::SafetyMode safety = ur::SafetyMode::Normal;
+  ur::RuntimeState runtime = ur::RuntimeState::Stopped;
+};
+inline constexpr std::array<const char*, 3> kModeOutputs = {"robot_mode", "safety_mode", "runtime_state"};
+UrModes modesOf(const RtdeState& s);
+
 /// One state sample of the robot, from one RTDE package.
 struct UrRobotState {
   std::uint64_t seq = 0;      ///< RTDE package number (local, +1 per package)

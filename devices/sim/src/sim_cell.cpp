@@ -158,7 +158,7 @@ Expected<std::unique_ptr<SimCell>> SimCell::start(const SimCellParams& params) {
   if (!camera) return tl::unexpected(camera.error());
   impl->camera = std::move(*camera);
 
-  auto laserControl = SimLaserControlServer::start(*impl->laser, host, impl->port(params.devicePorts.laser));
+  auto laserControl = SimLaserControlServer::start(*impl->laser, host, impl->port(params.config.laser.controlPort));
   if (!laserControl) return tl::unexpected(laserControl.error());
   impl->laserControl = std::move(*laserControl);
 

@@ -111,6 +111,9 @@ struct LaserConfig {
   LaserLimits limits;
   LaserParams defaults;  ///< parameters a new session starts with; must pass validate(defaults, limits)
   LaserTrigger trigger;
+  /// The laser's remote-control interface (docs/laser_protocol.md): its state and faults for the status bar.
+  std::string controlHost = "127.0.0.1";
+  int controlPort = 30200;
 };
 
 /// Distances are TOF readings (sensor to skin along the sensor's direction); the smallest of the three

@@ -17,11 +17,11 @@
 
 namespace skinlaser::sim {
 
-/// Default ports of the devices that are not UR's (UR's come from the cell configuration).
+/// Default ports of the devices that are not in the cell configuration (UR's and the laser's
+/// remote-control port are: robot.ports, laser.control_port).
 struct SimDevicePorts {
   int tracker = 30020;
   int camera = 30100;
-  int laser = devices::kDefaultLaserControlPort;  ///< the laser's remote-control port
 };
 
 struct SimCellParams {
