@@ -77,24 +77,28 @@ void CleanTool::updatePending(const ScreenView& view, std::span<const SurfacePoi
     m_pendingCorners = 0;
     return;
   }
-  if (!m_pending.empty() && m_pendingCorners == m_lasso.size() &&
-      m_pendingOptions.deleteInside == options.deleteInside && m_pendingOptions.visibleOnly == options.visibleOnly &&
-      m_pendingView == viewProjection && m_pendingPoints == shown.size()) {
-    return;
-  }
+  if (pendingIsCurrent(viewProjection, shown.size())) return;
   ScreenSelectionParams params;
   params.visibleOnly = options.visibleOnly;
   auto selected = selectInPolygon(shown, m_lasso, view, params);
   m_pending.assign(shown.size(), 0);
+  m_pendingSelection.clear();
   if (selected) {
     for (std::size_t i = 0; i < shown.size() && i < selected->size(); ++i)
       m_pending[i] = ((*selected)[i] != 0) == options.deleteInside ? 1 : 0;
+    m_pendingSelection = std::move(*selected);
   }
   m_pendingCorners = m_lasso.size();
   m_pendingOptions = options;
   m_pendingView = viewProjection;
   m_pendingPoints = shown.size();
   ++m_pendingVersion;
+}
+
+bool CleanTool::pendingIsCurrent(const Eigen::Matrix4d& viewProjection, std::size_t points) const {
+  return !m_pending.empty() && m_pendingCorners == m_lasso.size() &&
+         m_pendingOptions.deleteInside == options.deleteInside && m_pendingOptions.visibleOnly == options.visibleOnly &&
+         m_pendingView == viewProjection && m_pendingPoints == points;
 }
 
 void CleanTool::reset(std::size_t points) {
@@ -169,9 +173,14 @@ bool CleanTool::drawPanel(const std::function<void(const std::string&)>& record)
 
 bool CleanTool::apply(const ScreenView& view, std::span<const SurfacePoint> shown,
                       std::span<const std::size_t> shownToScan, std::string& error) {
+  // A polygon's selection was made for its preview (updatePending) unless something changed since.
+  const bool previewed = options.shape == LassoShape::Polygon && !m_pendingSelection.empty() &&
+                         pendingIsCurrent(view.projection * view.view, shown.size());
   ScreenSelectionParams params;
   params.visibleOnly = options.visibleOnly;
-  auto selected = selectInPolygon(shown, m_lasso, view, params);
+  const Expected<std::vector<std::uint8_t>> selected =
+      previewed ? Expected<std::vector<std::uint8_t>>(std::move(m_pendingSelection))
+                : selectInPolygon(shown, m_lasso, view, params);
   m_lasso.clear();
   if (!selected) {
     error = "lasso: " + selected.error().message;
@@ -186,7 +195,8 @@ bool CleanTool::apply(const ScreenView& view, std::span<const SurfacePoint> show
 }
 
 bool CleanTool::handleView(const Eigen::Vector4f& rect, const ScreenView& view, std::span<const SurfacePoint> shown,
-                           std::span<const std::size_t> shownToScan, std::string& error) {
+                           std::span<const std::size_t> shownToScan, std::string& error,
+                           const std::function<void(const std::string&)>& record) {
   bool over = false;
   const Eigen::Vector2d mouse = pointerInView(rect, over);
   bool applied = false;
@@ -209,9 +219,11 @@ bool CleanTool::handleView(const Eigen::Vector4f& rect, const ScreenView& view, 
     const bool ready = m_lasso.size() >= 3;
     if (!ready) ImGui::BeginDisabled();
     if (ImGui::Button("Apply polygon", ImVec2(220.0f, kButtonHeight))) applied = apply(view, shown, shownToScan, error);
+    record("clean_apply_polygon");
     if (!ready) ImGui::EndDisabled();
     ImGui::SameLine();
     if (ImGui::Button("Clear corners", ImVec2(220.0f, kButtonHeight))) m_lasso.clear();
+    record("clean_clear_corners");
     ImGui::End();
   }
   return applied;

@@ -56,9 +56,10 @@ class CleanTool {
   bool drawPanel(const std::function<void(const std::string&)>& record);
   /// Lasso input over the view's rectangle (pixels, top-left origin) and its outline; `shown` are the points
   /// drawn, in the frame `view` projects, `shownToScan` their indices in the scan. True when an edit was
-  /// applied. `error` receives a selection error (a degenerate lasso).
+  /// applied. `error` receives a selection error (a degenerate lasso); `record` as for drawPanel().
   bool handleView(const Eigen::Vector4f& rect, const ScreenView& view, std::span<const SurfacePoint> shown,
-                  std::span<const std::size_t> shownToScan, std::string& error);
+                  std::span<const std::size_t> shownToScan, std::string& error,
+                  const std::function<void(const std::string&)>& record);
 
   /// While a polygon of three or more corners waits for Apply: one flag per shown point, set on the points
   /// the polygon would delete (inside it, or outside with Keep inside); empty otherwise. handleView()
@@ -76,7 +77,11 @@ class CleanTool {
 
   std::vector<Eigen::Vector2d> m_lasso;  ///< view pixels
   bool m_drawing = false;
+  /// Whether m_pending was made from the lasso's corners, the options, this view and this many points.
+  bool pendingIsCurrent(const Eigen::Matrix4d& viewProjection, std::size_t points) const;
+
   std::vector<std::uint8_t> m_pending;
+  std::vector<std::uint8_t> m_pendingSelection;  ///< the polygon's selection behind m_pending (empty: it failed)
   std::size_t m_pendingVersion = 0;
   /// What m_pending was made from: corners, options, view.
   std::size_t m_pendingCorners = 0;

@@ -401,7 +401,7 @@ void Console::frame(render::Window& window) {
   if (cleaning) {
     std::string error;
     if (m_clean.handleView({viewLeft, viewTop, viewWidth, viewHeight}, m_view.screenView(), m_shown.points,
-                           m_shownToScan, error)) {
+                           m_shownToScan, error, [this](const std::string& name) { recordControl(name); })) {
       m_viewDirty = true;
     }
     if (!error.empty()) {

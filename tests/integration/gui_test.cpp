@@ -219,6 +219,14 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
   EXPECT_LT(pending, total / 3) << readFile(state);
   EXPECT_EQ(shownPoints().first, total) << "a pending polygon deletes nothing";
   screenshot("04b_polygon_pending");
+  // Apply deletes exactly what it showed; undo brings it back. Then back to free hand.
+  ASSERT_TRUE(tap(state, "clean_apply_polygon")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "clean", "edits 1", 30s)) << readFile(state);
+  EXPECT_EQ(shownPoints().first, total - pending) << readFile(state);
+  EXPECT_TRUE(waitForState(state, "polygon", "pending 0", 10s)) << "the corners are used up" << readFile(state);
+  ASSERT_TRUE(tap(state, "clean_undo")) << readFile(state);
+  ASSERT_TRUE(waitForState(state, "clean", "edits 0", 30s)) << readFile(state);
+  EXPECT_EQ(shownPoints().first, total);
   ASSERT_TRUE(tap(state, "clean_freehand")) << readFile(state);
   ASSERT_TRUE(waitForState(state, "polygon", "pending 0", 10s)) << readFile(state);
 
