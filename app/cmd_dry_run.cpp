@@ -26,12 +26,11 @@ struct DryRunOptions {
 void runDryRunCommand(const DryRunOptions& o) {
   auto file = readPlanJson(o.planPath);
   if (!file) throw std::runtime_error("dry-run: " + file.error().message);
-  DryRunParams params;
-  params.config = cellConfigOption(o.configPath, o.portOffset);
+  DryRunParams params = dryRunParams(cellConfigOption(o.configPath, o.portOffset));
   // Between shots the tool moves no faster than the laser's own pace (one spot per pulse).
-  params.toolSpeed = o.speedFactor * file->info.spotDiameter * file->info.repetitionRate;
+  params.motion.toolSpeed = o.speedFactor * file->info.spotDiameter * file->info.repetitionRate;
   std::printf("dry run of %s: tool speed %.1f mm/s, the laser stays disarmed\n", o.planPath.c_str(),
-              1e3 * params.toolSpeed);
+              1e3 * params.motion.toolSpeed);
   DryRunProgress progress;
   const std::atomic<bool>& cancel = cancelOnInterrupt();
   auto line = [](const std::string& text) {

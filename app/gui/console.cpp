@@ -297,9 +297,8 @@ void Console::startDryRun() {
   if (!m_planStep.plan()) return;
   auto progress = std::make_shared<DryRunProgress>();
   auto plan = std::make_shared<ShotPlan>(*m_planStep.plan());
-  DryRunParams params;
-  params.config = m_params.config;
-  params.toolSpeed = m_planStep.plannedLaser().maxToolSpeed();
+  DryRunParams params = dryRunParams(m_params.config);
+  params.motion.toolSpeed = m_planStep.plannedLaser().maxToolSpeed();
   const bool started = m_runner.start(
       "dry_run",
       [progress, plan, params](const TaskRunner::Progress& line, const std::atomic<bool>& cancel) -> Expected<void> {

@@ -36,14 +36,7 @@ class DryRun {
       for (const PlannedShot& s : r.shots)
         if (!s.joints) ++m_summary.skippedUnreachable;
     // Every move is planned and checked before the robot moves at all.
-    TreatmentMotionParams mp;
-    mp.approachDistance = m_params.approachDistance;
-    mp.toolSpeed = m_params.toolSpeed;
-    mp.toolAcceleration = m_params.toolAcceleration;
-    mp.jointSpeed = m_params.config.scan.jointSpeed;
-    mp.jointAcceleration = m_params.config.scan.jointAcceleration;
-    mp.T_E_L = m_params.config.endEffector.T_E_L;
-    auto motion = planTreatmentMotion(plan, m_params.config.scan.startJoints, mp);
+    auto motion = planTreatmentMotion(plan, m_params.config.scan.startJoints, m_params.motion);
     if (!motion) return makeError(motion.error().code, "dry run: " + motion.error().message);
     m_summary.hops = motion->hops;
     m_summary.slowed = motion->slowed;
@@ -142,10 +135,20 @@ class DryRun {
 
 }  // namespace
 
+DryRunParams dryRunParams(const CellConfig& config) {
+  DryRunParams p;
+  p.config = config;
+  p.motion.jointSpeed = config.scan.jointSpeed;
+  p.motion.jointAcceleration = config.scan.jointAcceleration;
+  p.motion.T_E_L = config.endEffector.T_E_L;
+  return p;
+}
+
 Expected<DryRunSummary> runDryRun(const ShotPlan& plan, const DryRunParams& params,
                                   const std::function<void(const std::string&)>& progressLine, DryRunProgress& progress,
                                   const std::atomic<bool>& cancel) {
-  if (!(params.toolSpeed > 0) || !(params.toolAcceleration > 0) || !(params.approachDistance >= 0))
+  const TreatmentMotionParams& m = params.motion;
+  if (!(m.toolSpeed > 0) || !(m.toolAcceleration > 0) || !(m.approachDistance >= 0))
     return makeError(ErrorCode::InvalidArgument, "dry run: tool speed and acceleration must be positive");
   DryRun run(params, progressLine, progress, cancel);
   return run.run(plan);

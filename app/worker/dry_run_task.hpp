@@ -16,15 +16,18 @@
 
 #include "pipeline/cell_config.hpp"
 #include "pipeline/shot_plan.hpp"
+#include "pipeline/treatment_motion.hpp"
 
 namespace skinlaser::app {
 
 struct DryRunParams {
-  CellConfig config;  ///< robot (sim.port_offset reaches the simulator), scan.start_joints_rad, joint speeds
-  double approachDistance = 0.05;  ///< m, along the outward normal before the first and after the last shot
-  double toolSpeed = 0.04;         ///< m/s between shots (the plan's maxToolSpeed; lower is allowed)
-  double toolAcceleration = 0.5;   ///< m/s^2
+  CellConfig config;  ///< the robot (sim.port_offset reaches the simulator) and scan.start_joints_rad
+  /// The moves: approach, tool speed between shots (the plan's maxToolSpeed; lower is allowed), joint speeds.
+  TreatmentMotionParams motion;
 };
+
+/// A dry run on this cell: its joint speeds (scan.joint_speed_rad_per_s, ...) and laser frame in the motion.
+DryRunParams dryRunParams(const CellConfig& config);
 
 struct DryRunProgress {
   std::atomic<std::size_t> visited{0};  ///< shots reached so far, over all regions in plan order

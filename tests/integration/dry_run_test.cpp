@@ -67,8 +67,7 @@ TEST(DryRun, VisitsEveryShotInOrderWithinAMillimetre) {
   ASSERT_GE(shots, 15u);
   ASSERT_EQ(shots, plan.regions[0].shots.size()) << "every shot of the patch should be reachable";
 
-  app::DryRunParams params;
-  params.config = config;
+  app::DryRunParams params = app::dryRunParams(config);
   app::DryRunProgress progress;
   std::atomic<bool> cancel{false};
   std::vector<std::string> lines;
@@ -101,8 +100,7 @@ TEST(DryRun, StopPartWayEndsItCancelledWithTheRobotAtRest) {
   const std::size_t shots = reachable(plan);
   ASSERT_GE(shots, 15u);
 
-  app::DryRunParams params;
-  params.config = config;
+  app::DryRunParams params = app::dryRunParams(config);
   app::DryRunProgress progress;
   std::atomic<bool> cancel{false};
   Expected<app::DryRunSummary> result = makeError(ErrorCode::InvalidArgument, "not run");
@@ -150,9 +148,8 @@ TEST(DryRun, NearTheWristSingularityItSlowsDownInsteadOfTrippingTheController) {
     T.linear() = T.linear() * Eigen::AngleAxisd(4.0 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
     T.translation() += T.linear() * Eigen::Vector3d(0.003, 0, 0);
   }
-  app::DryRunParams params;
-  params.config = config;
-  params.approachDistance = 0.01;
+  app::DryRunParams params = app::dryRunParams(config);
+  params.motion.approachDistance = 0.01;
   app::DryRunProgress progress;
   std::atomic<bool> cancel{false};
   auto summary = app::runDryRun(plan, params, nullptr, progress, cancel);
@@ -167,8 +164,7 @@ TEST(DryRun, BadInputFailsBeforeTheRobotMoves) {
   config.sim.portOffset = 29500;  // nothing listens there
   app::DryRunProgress progress;
   std::atomic<bool> cancel{false};
-  app::DryRunParams params;
-  params.config = config;
+  app::DryRunParams params = app::dryRunParams(config);
 
   // No reachable shot: refused without connecting.
   ShotPlan empty;
@@ -183,13 +179,13 @@ TEST(DryRun, BadInputFailsBeforeTheRobotMoves) {
   PlannedShot shot;
   shot.joints = Joints{};
   one.regions[0].shots.push_back(shot);
-  params.toolSpeed = -1;
+  params.motion.toolSpeed = -1;
   auto speed = app::runDryRun(one, params, nullptr, progress, cancel);
   ASSERT_FALSE(speed);
   EXPECT_EQ(speed.error().code, ErrorCode::InvalidArgument);
 
   // No cell: the robot's error, named (the shot itself is a usable pose).
-  params.toolSpeed = 0.04;
+  params.motion.toolSpeed = 0.04;
   one.regions[0].shots[0].joints = config.scan.startJoints;
   one.regions[0].shots[0].pose.T_B_E = forwardKinematics(config.scan.startJoints);
   one.regions[0].shots[0].normal = -one.regions[0].shots[0].pose.T_B_E.linear().col(2);

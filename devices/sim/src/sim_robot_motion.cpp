@@ -48,7 +48,7 @@ class LinearMove : public Motion {
     if (m_r0.dot(m_r1) < 0) m_r1.coeffs() = -m_r1.coeffs();  // shortest way round
     const double linear = (m_p1 - m_p0).norm();
     const double angle = m_r0.angularDistance(m_r1);
-    m_profile = Trapezoid::plan(std::max(linear, kRotationRadius * angle), speed, accel);
+    m_profile = Trapezoid::plan(std::max(linear, kMoveLRotationRadius * angle), speed, accel);
   }
   MotionOutput step(const MotionInput& in) override {
     m_tau += in.scaling * in.dt;

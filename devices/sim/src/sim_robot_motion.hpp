@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "pipeline/linear_move.hpp"
 #include "pipeline/ur5_kinematics.hpp"
 #include "sim/sim_robot.hpp"
 
@@ -63,13 +64,10 @@ class Motion {
 
 /// movej: straight line in joint space, leading axis at (speed, accel), time-scaled by the slider.
 std::unique_ptr<Motion> makeJointMove(const Joints& from, const Joints& to, double speed, double accel);
-/// movel: straight TCP line with orientation slerp; path length max(|dp|, kRotationRadius * angle).
+/// movel: straight TCP line with orientation slerp; path length max(|dp|, kMoveLRotationRadius * angle).
 std::unique_ptr<Motion> makeLinearMove(const Pose& from, const Pose& to, double speed, double accel);
 /// stopj / controlled stop: every joint decelerates proportionally so that the leading one does at `decel`.
 std::unique_ptr<Motion> makeJointBrake(double decel);
-
-/// Converts an orientation change to path length for movel: 1 rad counts as 0.1 m of tool travel.
-inline constexpr double kRotationRadius = 0.1;
 
 /// servoj/servol: a critically damped second-order tracker of a reference that ramps linearly from where
 /// it was to each new target over the command's `time` (UR: "time the command controls the robot"), then

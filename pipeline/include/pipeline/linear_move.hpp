@@ -17,12 +17,16 @@
 
 namespace skinlaser {
 
+/// m: the path length a UR controller's movel gives one radian of tool rotation (the simulated controller
+/// moves by it too).
+inline constexpr double kMoveLRotationRadius = 0.1;
+
 struct LinearMoveParams {
-  double speed = 0.04;             ///< m/s, the requested tool speed
-  double acceleration = 0.5;       ///< m/s^2, the requested tool acceleration
-  double rotationRadius = 0.1;     ///< m, the path length of one radian of tool rotation
-  double margin = 0.8;             ///< fraction of each joint limit the move may use
-  double sampleSpacing = 0.25e-3;  ///< m of path between the checked samples (at least 16 samples)
+  double speed = 0.04;                           ///< m/s, the requested tool speed
+  double acceleration = 0.5;                     ///< m/s^2, the requested tool acceleration
+  double rotationRadius = kMoveLRotationRadius;  ///< m, the path length of one radian of tool rotation
+  double margin = 0.8;                           ///< fraction of each joint limit the move may use
+  double sampleSpacing = 0.25e-3;                ///< m of path between the checked samples (at least 16 samples)
   JointLimits limits;
   SingularityMargins singularity{0.02, 0.02, 0.005};  ///< a line may pass closer than a shot pose may sit
   DhParams dh = DhParams::ur5();
