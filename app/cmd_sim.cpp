@@ -53,7 +53,7 @@ void runSim(const SimOptions& o) {
 
   auto cell = sim::SimCell::start(params);
   if (!cell) throw std::runtime_error("cannot start the simulated cell: " + cell.error().message);
-  std::printf("%s\n", (*cell)->readyLine().c_str());
+  std::printf("controller real-time threads: %s\n%s\n", (*cell)->scheduling().c_str(), (*cell)->readyLine().c_str());
   std::fflush(stdout);
   int sig = 0;
   sigwait(&set, &sig);

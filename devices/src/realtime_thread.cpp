@@ -32,4 +32,9 @@ std::string describeThisThreadScheduling() {
   return "normal";
 }
 
+std::string enterRealtime(int priority) {
+  const auto realtime = makeThisThreadRealtime(priority);
+  return describeThisThreadScheduling() + (realtime ? "" : " (" + realtime.error().message + ")");
+}
+
 }  // namespace skinlaser::devices

@@ -45,9 +45,9 @@ void RtdeClient::Impl::markLinkDown(const std::string& why) {
 
 void RtdeClient::Impl::readerLoop() {
   {
-    const auto realtime = makeThisThreadRealtime(params.realtimePriority);
+    const std::string scheduling = enterRealtime(params.realtimePriority);
     std::lock_guard lock(stateMutex);
-    readerScheduling = describeThisThreadScheduling() + (realtime ? "" : " (" + realtime.error().message + ")");
+    readerScheduling = scheduling;
   }
   std::vector<std::uint8_t> buffer(64 * 1024);
   rtde::FrameReader frames;

@@ -352,9 +352,9 @@ void UrRobot::keepaliveLoop() {
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(1.0 / m_params.keepaliveFrequency));
   auto next = std::chrono::steady_clock::now();
-  const auto realtime = makeThisThreadRealtime(m_params.realtimePriority);
+  const std::string scheduling = enterRealtime(m_params.realtimePriority);
   std::unique_lock lock(m_keepaliveMutex);
-  m_keepaliveScheduling = describeThisThreadScheduling() + (realtime ? "" : " (" + realtime.error().message + ")");
+  m_keepaliveScheduling = scheduling;
   while (!m_keepaliveStop) {
     next += period;
     if (m_keepaliveWake.wait_until(lock, next, [this] { return m_keepaliveStop; })) break;

@@ -50,7 +50,7 @@ std::unique_ptr<UrRobot> connectRobot(const devices::UrRobotParams& params) {
 }
 
 /// Powers on, starts the control program and moves (joint move) to the line's start.
-void prepare(UrRobot& robot) {
+void prepare(UrRobot& robot, const test::SimProcess& sim) {
   auto on = robot.powerOn();
   ASSERT_TRUE(on) << on.error().message;
   auto started = robot.startControl();
@@ -58,10 +58,14 @@ void prepare(UrRobot& robot) {
   // The threads that feed the watchdog run under SCHED_FIFO wherever this process may use it.
   bool mayUseFifo = false;
   std::thread([&] { mayUseFifo = devices::makeThisThreadRealtime(80).has_value(); }).join();
+  // So do the simulated controller's (its control loop, program and RTDE sessions).
   if (mayUseFifo) {
     EXPECT_EQ(robot.scheduling(), "keepalive SCHED_FIFO 80, state reader SCHED_FIFO 80");
+    EXPECT_NE(sim.output().find("controller real-time threads: SCHED_FIFO 80\n"), std::string::npos) << sim.output();
   } else {
     EXPECT_NE(robot.scheduling().find("normal (SCHED_FIFO 80 refused"), std::string::npos) << robot.scheduling();
+    EXPECT_NE(sim.output().find("controller real-time threads: normal (SCHED_FIFO 80 refused"), std::string::npos)
+        << sim.output();
   }
   auto q = checkReachable(lineStart(), robot.state().q);
   ASSERT_TRUE(q) << q.error().message;
@@ -81,7 +85,7 @@ TEST(UrRobotSim, StreamsAStraightLineWithTheToolAlongTheNormal) {
   ASSERT_TRUE(robot);
   EXPECT_EQ(robot->controllerVersion().major, 5u);
   EXPECT_DOUBLE_EQ(robot->stateFrequency(), 500.0);
-  prepare(*robot);
+  prepare(*robot, sim);
   if (HasFatalFailure()) return;
 
   (void)robot->takeHistory();
@@ -151,7 +155,7 @@ class UrRobotThroughRelay : public ::testing::Test {
     params.ports.rtde = proxy->port();
     robot = connectRobot(params);
     ASSERT_TRUE(robot);
-    prepare(*robot);
+    prepare(*robot, sim);
   }
 
   /// Starts an asynchronous moveL to the line's end at 40 mm/s and waits until the robot cruises.
@@ -212,7 +216,7 @@ TEST(UrRobotSim, MalformedRtdePackagesCloseOnlyThatConnection) {
   ASSERT_TRUE(sim.ready()) << sim.output();
   auto robot = connectRobot(paramsFor(sim));
   ASSERT_TRUE(robot);
-  prepare(*robot);
+  prepare(*robot, sim);
   if (HasFatalFailure()) return;
 
   (void)robot->takeHistory();
@@ -266,7 +270,7 @@ TEST(UrRobotSim, LaserFiresThroughTheRobotsToolOutputsAndTheSimulatorLogsThePose
   ASSERT_TRUE(sim.ready()) << sim.output();
   auto robot = connectRobot(paramsFor(sim));
   ASSERT_TRUE(robot);
-  prepare(*robot);
+  prepare(*robot, sim);
   if (HasFatalFailure()) return;
 
   const CellConfig config = defaultCellConfig();

@@ -2,12 +2,15 @@
 // A straight test path for the robot driver: 0.15 m along the base's y axis at 40 mm/s with the tool's z
 // axis (the beam) along +x, towards the simulated face at x = 0.6 m: the orientation the tool has over a
 // face normal that points back at the robot. Streaming it with servoL and scoring what the robot did.
+#include <pthread.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <thread>
 #include <vector>
 
+#include "devices/realtime_thread.hpp"
 #include "devices/ur_robot.hpp"
 
 namespace skinlaser::test {
@@ -69,8 +72,31 @@ inline LineScore scoreLine(const std::vector<devices::UrRobotState>& history, do
 
 /// Streams the line with servoL at `rate` Hz (the target runs on the host clock), then holds the end for
 /// `hold` seconds. Stops early when `stop` becomes true; a failed servoL is returned.
+/// While it lives, the calling thread runs under SCHED_FIFO where the process may, as a host that streams
+/// servo targets runs (and as the simulated controller's real-time threads run): a stall of a normal thread
+/// on a busy machine sends a burst of targets after it, which the robot follows at a speed the path never
+/// asked for. Afterwards the thread's scheduling is restored.
+class RealtimeWhileStreaming {
+ public:
+  RealtimeWhileStreaming() {
+    m_saved = pthread_getschedparam(pthread_self(), &m_policy, &m_param) == 0;
+    (void)devices::makeThisThreadRealtime(70);
+  }
+  ~RealtimeWhileStreaming() {
+    if (m_saved) pthread_setschedparam(pthread_self(), m_policy, &m_param);
+  }
+  RealtimeWhileStreaming(const RealtimeWhileStreaming&) = delete;
+  RealtimeWhileStreaming& operator=(const RealtimeWhileStreaming&) = delete;
+
+ private:
+  bool m_saved = false;
+  int m_policy = SCHED_OTHER;
+  sched_param m_param{};
+};
+
 inline Expected<void> streamLine(devices::UrRobot& robot, double rate, double hold,
                                  const std::atomic<bool>* stop = nullptr) {
+  const RealtimeWhileStreaming realtime;
   const Pose start = lineStart();
   const double period = 1.0 / rate;
   const auto t0 = std::chrono::steady_clock::now();

@@ -1,5 +1,6 @@
 #pragma once
-// Real-time scheduling for the threads that keep the controller's watchdog fed and read its state. A UR
+// Real-time scheduling for the threads that keep the controller's watchdog fed and read its state (and,
+// in the simulated cell, for the controller's own control loop, program and RTDE sessions). A UR
 // controller stops the robot when the host's RTDE input pauses for longer than the watchdog period
 // (100 ms at 10 Hz); on a busy host an ordinary thread can be left unscheduled for that long.
 #include <string>
@@ -17,5 +18,9 @@ Expected<void> makeThisThreadRealtime(int priority);
 
 /// "SCHED_FIFO 80", "normal", for messages.
 std::string describeThisThreadScheduling();
+
+/// What a real-time thread does first: makeThisThreadRealtime(priority), then says what it runs under,
+/// with the reason when the priority was refused: "SCHED_FIFO 80", "normal (SCHED_FIFO 80 refused: ...)".
+std::string enterRealtime(int priority);
 
 }  // namespace skinlaser::devices

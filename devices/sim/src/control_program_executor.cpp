@@ -91,6 +91,7 @@ void ControlProgramExecutor::fail(const std::string& statement, const std::strin
 }
 
 void ControlProgramExecutor::run() {
+  (void)m_robot.enterRealtime();  // the cell reports the controller's scheduling (its control loop's)
   const double period = m_robot.controlPeriod();
   const auto poll = std::chrono::microseconds(static_cast<long>(std::max(100.0, std::min(1000.0, period * 0.25e6))));
   // The program's first statements: the watchdog, then the registers it starts from.

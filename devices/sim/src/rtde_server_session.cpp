@@ -47,6 +47,7 @@ void RtdeSession::queueTextMessage(const rtde::TextMessage& message) {
 }
 
 void RtdeSession::run() {
+  (void)m_server.robot.enterRealtime();  // it reads the watchdog's input and streams the outputs
   End end = End::None;
   while (end == End::None) {
     if (m_stop || m_server.stopping) {

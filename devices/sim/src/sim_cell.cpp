@@ -4,6 +4,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -40,6 +41,7 @@ struct SimCell::Impl {
   std::unique_ptr<SimHeadTracker> tracker;
   std::atomic<bool> stopControl{false};
   std::thread control;
+  std::string scheduling;  ///< of the control loop
   bool stopped = false;
 
   Pose headPose() const {
@@ -48,7 +50,8 @@ struct SimCell::Impl {
 
   /// The controller's real-time loop: one robot step and one laser cycle per period, on absolute
   /// deadlines so the rate does not drift.
-  void controlLoop() {
+  void controlLoop(std::promise<std::string> schedulingOut) {
+    schedulingOut.set_value(robot->enterRealtime());
     const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(robot->controlPeriod()));
     auto next = std::chrono::steady_clock::now();
@@ -108,6 +111,7 @@ Expected<std::unique_ptr<SimCell>> SimCell::start(const SimCellParams& params) {
   SimRobotParams robotParams;
   robotParams.controlRate = params.cb3 ? 125.0 : 500.0;
   robotParams.startPoweredOn = params.robotPoweredOn;
+  robotParams.realtimePriority = cfg.robot.realtimePriority;  // one machine runs the host and its controller
   impl->robot = std::make_unique<SimRobot>(robotParams);
   ControllerInfo info;
   if (params.cb3) {
@@ -177,9 +181,16 @@ Expected<std::unique_ptr<SimCell>> SimCell::start(const SimCellParams& params) {
   if (!tracker) return tl::unexpected(tracker.error());
   impl->tracker = std::move(*tracker);
 
-  impl->control = std::thread([cell] { cell->controlLoop(); });
+  std::promise<std::string> scheduling;
+  std::future<std::string> scheduled = scheduling.get_future();
+  impl->control = std::thread([cell, p = std::move(scheduling)]() mutable { cell->controlLoop(std::move(p)); });
+  impl->scheduling = scheduled.get();
   impl->writeTruth();
   return std::unique_ptr<SimCell>(new SimCell(std::move(impl)));
+}
+
+const std::string& SimCell::scheduling() const {
+  return m_impl->scheduling;
 }
 
 std::array<std::string, 3> SimCell::tofDevices() const {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "devices/realtime_thread.hpp"
 #include "pipeline/ur_pose.hpp"
 #include "sim_robot_impl.hpp"
 
@@ -94,6 +95,10 @@ void SimRobot::Impl::setMotion(std::unique_ptr<detail::Motion> m, bool isBrake) 
 
 SimRobot::SimRobot(const SimRobotParams& params) : m_impl(std::make_unique<Impl>(params)) {}
 SimRobot::~SimRobot() = default;
+
+std::string SimRobot::enterRealtime() const {
+  return devices::enterRealtime(m_impl->params.realtimePriority);
+}
 
 double SimRobot::controlPeriod() const {
   return m_impl->dt;

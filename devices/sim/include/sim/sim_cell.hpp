@@ -52,6 +52,9 @@ class SimCell {
   std::string readyLine() const;
   /// The three TOF sensors' serial devices (pseudo-terminals), for a client in the same process.
   std::array<std::string, 3> tofDevices() const;
+  /// What the controller's real-time threads run under (config robot.realtime_priority):
+  /// "SCHED_FIFO 80", or "normal (SCHED_FIFO 80 refused: ...)".
+  const std::string& scheduling() const;
   /// Stops every server and thread; writes the pulse log into truthDir. Idempotent.
   void stop();
 

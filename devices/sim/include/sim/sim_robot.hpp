@@ -70,6 +70,9 @@ struct SimRobotParams {
   double powerOnDuration = 0.5;       ///< s in POWER_ON before IDLE
   double brakeReleaseDuration = 0.5;  ///< s from "brake release" (in IDLE) to RUNNING
   double protectiveStopHold = 5.0;    ///< s before a protective stop can be unlocked (UR: 5 s)
+  /// SCHED_FIFO priority of the controller's real-time threads: the control loop, the control program and
+  /// the RTDE sessions (a UR controller runs them on a real-time kernel); 0 = normal scheduling.
+  int realtimePriority = 0;
 };
 
 /// Events the controller reports on its primary stream (runtime exceptions, protective stops...).
@@ -86,6 +89,9 @@ class SimRobot {
   SimRobot& operator=(const SimRobot&) = delete;
 
   double controlPeriod() const;
+  /// Called first by each of the controller's real-time threads: puts the calling thread under SCHED_FIFO
+  /// at SimRobotParams::realtimePriority and says what it runs under (devices::enterRealtime).
+  std::string enterRealtime() const;
   /// Advances one control cycle: integrates the active motion within joint position, speed and
   /// acceleration limits (scaled by the speed slider), runs the watchdog, updates the snapshot.
   /// `catchingUp` marks a cycle the cell's loop runs late, back to back after its own stall: the RTDE
