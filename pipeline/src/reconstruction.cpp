@@ -1,5 +1,8 @@
 #include "pipeline/reconstruction.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <numeric>
 #include <string>
 
 namespace skinlaser {
@@ -17,6 +20,24 @@ Cloud transformed(const Cloud& in, const Pose& T) {
   return out;
 }
 
+/// The mean of the finite points (the view's centre, where the guard judges a correction's movement).
+Eigen::Vector3d centroidOf(const Cloud& cloud) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  std::size_t count = 0;
+  for (const SurfacePoint& p : cloud.points) {
+    if (!p.x.allFinite()) continue;
+    sum += p.x.cast<double>();
+    ++count;
+  }
+  return count ? Eigen::Vector3d(sum / static_cast<double>(count)) : sum;
+}
+
+void append(Cloud& to, const Cloud& from) {
+  to.points.insert(to.points.end(), from.points.begin(), from.points.end());
+  to.width = static_cast<std::uint32_t>(to.points.size());
+  to.height = 1;
+}
+
 }  // namespace
 
 Expected<Reconstruction> reconstructFace(std::span<const ViewCloud> views, const ReconstructionParams& params) {
@@ -27,61 +48,74 @@ Expected<Reconstruction> reconstructFace(std::span<const ViewCloud> views, const
                        "reconstruction: view " + std::to_string(i) + " has no colours, no finite point or no camera");
     }
   }
-  // The frontal view's 2 mm grid with normals: the target of every registration.
-  const std::vector<Eigen::Vector3d> frontalCamera{views[0].camera};
-  auto frontalGrid = voxelDownsample(views[0].cloud, params.voxel);
-  if (!frontalGrid) return tl::unexpected(frontalGrid.error());
-  auto target = estimateNormals(*frontalGrid, frontalCamera, params.normals);
-  if (!target) return tl::unexpected(target.error());
+  // Each view's 2 mm grid, with normals facing the camera that saw the surface (a camera on the other side
+  // of the head would flip them).
+  std::vector<Cloud> grids(views.size());
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    auto grid = voxelDownsample(views[i].cloud, params.voxel);
+    if (!grid) return tl::unexpected(grid.error());
+    const std::vector<Eigen::Vector3d> camera{views[i].camera};
+    auto withNormals = estimateNormals(*grid, camera, params.normals);
+    if (!withNormals) return tl::unexpected(withNormals.error());
+    grids[i] = std::move(*withNormals);
+  }
 
   Reconstruction out;
   out.views.resize(views.size());
+  // The model each view registers to: the frontal view and the views registered before it that are nearer
+  // to it than the frontal one is. The views are taken nearest the frontal one first (by the angle their
+  // cameras make at the frontal cloud's centre), so a view far round the head meets the surface its
+  // neighbour on the way to the front added, not only the frontal view's edge.
+  const Eigen::Vector3d frontalCentre = centroidOf(views[0].cloud);
+  auto angleBetween = [&](std::size_t i, std::size_t j) {
+    const Eigen::Vector3d a = views[i].camera - frontalCentre, b = views[j].camera - frontalCentre;
+    return std::atan2(a.cross(b).norm(), a.dot(b));
+  };
+  std::vector<std::size_t> order(views.size() - 1);
+  std::iota(order.begin(), order.end(), std::size_t{1});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return angleBetween(0, a) < angleBetween(0, b); });
+  std::vector<std::size_t> registered{0};
+  for (std::size_t i : order) {
+    Cloud model, modelColours;
+    for (std::size_t j : registered) {
+      if (j != 0 && angleBetween(i, j) >= angleBetween(i, 0)) continue;
+      append(model, transformed(grids[j], out.views[j].correction));
+      append(modelColours, transformed(views[j].cloud, out.views[j].correction));
+    }
+    model.hasNormals = true;
+    modelColours.hasColors = true;
+    ViewRegistration& reg = out.views[i];
+    const Eigen::Vector3d centre = centroidOf(views[i].cloud);
+    // A stage's result becomes the correction if it ran and stays within the guard; otherwise the previous
+    // one is kept and the reason recorded.
+    auto accept = [&](const Expected<RegistrationResult>& r, RegistrationResult& stored, const char* keeping,
+                      const char* stage) {
+      if (!r) {
+        reg.kept = std::string(keeping) + ": " + r.error().message;
+        return false;
+      }
+      stored = *r;
+      if (auto ok = checkRegistration(*r, Pose::Identity(), centre, params.guard); !ok) {
+        reg.kept = std::string(keeping) + ": " + stage + " " + ok.error().message;
+        return false;
+      }
+      reg.correction = r->T;
+      return true;
+    };
+    if (accept(pointToPlaneIcp(grids[i], model, Pose::Identity(), params.icp), reg.geometric, "robot pose kept",
+               "point-to-plane")) {
+      accept(coloredIcp(views[i].cloud, modelColours, reg.correction, params.colored), reg.colored,
+             "point-to-plane result kept", "colored");
+    }
+    registered.push_back(i);
+  }
+
   Cloud fused, support;
   fused.hasColors = support.hasColors = true;
   for (std::size_t i = 0; i < views.size(); ++i) {
-    ViewRegistration& reg = out.views[i];
-    auto viewGrid = i == 0 ? frontalGrid : voxelDownsample(views[i].cloud, params.voxel);
-    if (!viewGrid) return tl::unexpected(viewGrid.error());
-    if (i > 0) {
-      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      std::size_t count = 0;
-      for (const SurfacePoint& p : views[i].cloud.points) {
-        if (!p.x.allFinite()) continue;
-        centre += p.x.cast<double>();
-        ++count;
-      }
-      centre /= double(count);
-      // A stage's result becomes the correction if it ran and stays within the guard; otherwise the
-      // previous one is kept and the reason recorded.
-      auto accept = [&](const Expected<RegistrationResult>& r, RegistrationResult& stored, const char* keeping,
-                        const char* stage) {
-        if (!r) {
-          reg.kept = std::string(keeping) + ": " + r.error().message;
-          return false;
-        }
-        stored = *r;
-        if (auto ok = checkRegistration(*r, Pose::Identity(), centre, params.guard); !ok) {
-          reg.kept = std::string(keeping) + ": " + stage + " " + ok.error().message;
-          return false;
-        }
-        reg.correction = r->T;
-        return true;
-      };
-      if (accept(pointToPlaneIcp(*viewGrid, *target, Pose::Identity(), params.icp), reg.geometric, "robot pose kept",
-                 "point-to-plane")) {
-        accept(coloredIcp(views[i].cloud, views[0].cloud, reg.correction, params.colored), reg.colored,
-               "point-to-plane result kept", "colored");
-      }
-    }
-    // Normals per view, facing the camera that saw the surface (a camera on the other side of the head
-    // would flip them), then carried with the points.
-    const std::vector<Eigen::Vector3d> camera{views[i].camera};
-    auto withNormals = estimateNormals(*viewGrid, camera, params.normals);
-    if (!withNormals) return tl::unexpected(withNormals.error());
-    const Cloud moved = transformed(*withNormals, reg.correction);
-    fused.points.insert(fused.points.end(), moved.points.begin(), moved.points.end());
-    const Cloud movedRaw = transformed(views[i].cloud, reg.correction);
-    for (const SurfacePoint& p : movedRaw.points) {
+    append(fused, transformed(grids[i], out.views[i].correction));
+    for (const SurfacePoint& p : transformed(views[i].cloud, out.views[i].correction).points) {
       if (p.x.allFinite()) support.points.push_back(p);
     }
   }

@@ -138,7 +138,9 @@ void reconstructSimulatedHead(const TriangleMesh& headMesh, const std::string& n
               holeInH.z() * 1e3);
   EXPECT_GT(accuracy.facePoints, 5000u);
   EXPECT_LT(accuracy.rms, bounds.rms);
-  if (bounds.hole > 0) EXPECT_LT(accuracy.hole, bounds.hole);  // 2 mm: no hole wider than 4 mm
+  if (bounds.hole > 0) {
+    EXPECT_LT(accuracy.hole, bounds.hole);  // 2 mm: no hole wider than 4 mm
+  }
 
   EXPECT_TRUE(writeCloud(std::string(LASER_TEST_OUT) + "/reconstruction_" + name + ".ply", fused));
   // The snapshot in the head's frame (y up, z out of the face), from the front.
@@ -171,8 +173,8 @@ TEST(Reconstruction, LeePerrySmithFromSevenSimulatedViewsWithRobotPoseErrors) {
   ASSERT_TRUE(mesh) << mesh.error().message;
   // To metres, the origin between the eyes (as lee_perry_smith_plan_gltest seats it).
   transformMesh(*mesh, 0.042, Eigen::Matrix3d::Identity(), -0.042 * Eigen::Vector3d(-0.09, 1.10, 2.59));
-  // Measured: views within 0.21 mm and 0.22 degrees (the -40 degree view is the worst; the target is 0.2),
-  // RMS 0.22 mm, largest hole 2.30 mm (target 2 mm) at the side of the head in front of the left ear, 91 mm
-  // behind the eyes, which the cheek's polygon (landmarks 15-12 to 45) still reaches.
-  reconstructSimulatedHead(*mesh, "lee_perry_smith", {.registrationMm = 0.3, .registrationDeg = 0.25, .hole = 0.003});
+  // Measured: views within 0.21 mm and 0.18 degrees, RMS 0.21 mm, largest hole 2.04 mm (target 2 mm) at the
+  // side of the head in front of the left ear, 91 mm behind the eyes, which the cheek's polygon (landmarks
+  // 15-12 to 45) still reaches.
+  reconstructSimulatedHead(*mesh, "lee_perry_smith", {.registrationMm = 0.3, .registrationDeg = 0.2, .hole = 0.003});
 }

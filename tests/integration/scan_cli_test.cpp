@@ -173,10 +173,10 @@ TEST(ScanCli, ScansTheLeePerrySmithHead) {
               holeInH.z() * 1e3);
   EXPECT_GT(accuracy.facePoints, 5000u);
   EXPECT_LT(accuracy.rms, 0.0005);
-  // Measured 3.65 mm, NOT the target of 2 mm: at the side of the head in front of the left ear (about 96 mm
-  // behind the eyes), which the cheek's polygon still reaches and which no viewpoint captures; elsewhere
-  // the face is whole. This bound catches a missing patch of the face proper.
-  EXPECT_LT(accuracy.hole, 0.005);
+  // Measured 1.91 mm (the target: 2 mm), at the left temple. With every view registered to the frontal one
+  // alone it was 3.65 mm, at the side of the head in front of the left ear (about 96 mm behind the eyes),
+  // which the cheek's polygon still reaches. The bound leaves room for the noise.
+  EXPECT_LT(accuracy.hole, 0.003);
 }
 
 TEST(ScanCli, SaysWhichDeviceItCannotReach) {

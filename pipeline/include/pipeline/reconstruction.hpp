@@ -1,8 +1,10 @@
 #pragma once
 // The multi-view reconstruction of the face (paper section III-A): every view's cloud, in the base frame
-// by the robot's pose at its capture, is registered to the first (frontal) view: point-to-plane ICP on the
-// 2 mm voxel grids, then colored ICP coarse to fine from there; a correction beyond the guard is refused
-// and the robot's pose kept (reported). The views are then fused: normals per view facing its camera, the
+// by the robot's pose at its capture, is registered to the first (frontal) view together with the views
+// already registered that are nearer to it than the frontal one (nearest the frontal view first, so a view
+// 40 degrees round the head also meets its 20 degree neighbour): point-to-plane ICP on the 2 mm voxel
+// grids, then colored ICP coarse to fine from there; a correction beyond the guard is refused and the
+// robot's pose kept (reported). The views are then fused: normals per view facing its camera, the
 // 2 mm voxel grid, each voxel point moved onto the plane of all views' points around it (the voxel
 // centroids of a noisy surface are biased where it crosses a voxel boundary), statistical outlier removal.
 #include <Eigen/Core>
