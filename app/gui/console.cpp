@@ -363,7 +363,7 @@ void Console::frame(render::Window& window) {
   m_controls.clear();
   m_status = m_runner.status();
   m_cell = m_monitor->report();
-  m_touchInput = window.touchInput();
+  if (m_touchInput != window.touchInput()) m_touchInput = window.touchInput();  // a touchscreen came or went
   pickUpResults(window);
   const ImGuiIO& io = ImGui::GetIO();
   const float width = io.DisplaySize.x, height = io.DisplaySize.y;

@@ -54,16 +54,13 @@ class GlfwWindow final : public Window {
   void requestClose() override { glfwSetWindowShouldClose(m_window, GLFW_TRUE); }
   void pollEvents(double seconds) override {
     // The touch connection does not wake GLFW's wait: while a finger is down, wait a frame at most.
-    if (m_touch && !m_touch->touches().empty()) seconds = std::min(seconds, 1.0 / 60.0);
+    if (m_touch && m_touch->fingersDown()) seconds = std::min(seconds, 1.0 / 60.0);
     if (seconds > 0) {
       glfwWaitEventsTimeout(seconds);
     } else {
       glfwPollEvents();
     }
-    if (m_touch) {
-      m_touch->poll();
-      m_touchInput = m_touch->description();
-    }
+    if (m_touch && m_touch->poll()) m_touchInput = m_touch->description();
   }
   std::vector<TouchPoint> touches() const override {
     if (!m_touch) return {};
@@ -73,7 +70,7 @@ class GlfwWindow final : public Window {
     for (TouchPoint& t : out) t.position -= Eigen::Vector2f(static_cast<float>(x), static_cast<float>(y));
     return out;
   }
-  std::string touchInput() const override { return m_touchInput; }
+  const std::string& touchInput() const override { return m_touchInput; }
   Eigen::Vector2i framebufferSize() const override {
     int w = 0, h = 0;
     glfwGetFramebufferSize(m_window, &w, &h);

@@ -143,7 +143,8 @@ std::unique_ptr<X11Touch> X11Touch::open(std::string& why) {
   return std::unique_ptr<X11Touch>(new X11Touch(std::move(impl)));
 }
 
-void X11Touch::poll() {
+bool X11Touch::poll() {
+  bool changed = false;
   Display* display = m_impl->display;
   while (XPending(display) > 0) {
     XEvent event;
@@ -153,12 +154,18 @@ void X11Touch::poll() {
     if (cookie.evtype == XI_HierarchyChanged) {
       m_impl->findScreens();
       m_impl->fingers.clear();
+      changed = true;
     } else if (cookie.evtype == XI_RawTouchBegin || cookie.evtype == XI_RawTouchUpdate ||
                cookie.evtype == XI_RawTouchEnd) {
       m_impl->onRaw(cookie.evtype, *static_cast<const XIRawEvent*>(cookie.data));
     }
     XFreeEventData(display, &cookie);
   }
+  return changed;
+}
+
+bool X11Touch::fingersDown() const {
+  return !m_impl->fingers.empty();
 }
 
 std::vector<TouchPoint> X11Touch::touches() const {

@@ -22,8 +22,10 @@ class X11Touch {
   X11Touch(const X11Touch&) = delete;
   X11Touch& operator=(const X11Touch&) = delete;
 
-  /// Reads the events that have arrived; never blocks.
-  void poll();
+  /// Reads the events that have arrived; never blocks. True when the touchscreens changed (one plugged in
+  /// or removed: description() says something new).
+  bool poll();
+  bool fingersDown() const;
   /// The fingers down, in screen pixels.
   std::vector<TouchPoint> touches() const;
   /// "XInput 2.2: touchscreen <name> (device <id>)[, ...]" or "XInput 2.2: no touchscreen".

@@ -44,7 +44,7 @@ class Window : public RenderContext {
   /// pollEvents(); empty without a touchscreen. The first finger also moves the pointer (ImGui's mouse).
   virtual std::vector<TouchPoint> touches() const = 0;
   /// Where touches come from, or why there are none: "XInput 2.2: touchscreen ... (device 11)".
-  virtual std::string touchInput() const = 0;
+  virtual const std::string& touchInput() const = 0;
   /// Framebuffer size in pixels (may differ from the window size on scaled displays).
   virtual Eigen::Vector2i framebufferSize() const = 0;
   /// Binds the window's framebuffer, sets the viewport to all of it, clears colour (RGBA 0..1) and depth,
