@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "devices/priority_inheritance_mutex.hpp"
 #include "devices/rtde_client.hpp"
 #include "devices/tcp_socket.hpp"
 
@@ -37,20 +38,21 @@ struct RtdeClient::Impl {
 
   // The connection. Replaced only with the reader stopped.
   TcpSocket socket;
-  std::mutex sendMutex;
+  PriorityInheritanceMutex sendMutex;
   std::thread reader;
   std::atomic<bool> stopReader{false};
   std::atomic<bool> linkUp{false};
   std::atomic<int> protocolVersion{1};
 
   // Replies to requests (reader -> control thread).
-  std::mutex replyMutex;
-  std::condition_variable replyCv;
+  PriorityInheritanceMutex replyMutex;
+  std::condition_variable_any replyCv;
   std::deque<rtde::Package> replies;
 
   // Recipes, published state and counters.
-  mutable std::mutex stateMutex;
-  mutable std::condition_variable stateCv;
+  // The reader (a real-time thread) shares these with the control thread: the locks inherit priority.
+  mutable PriorityInheritanceMutex stateMutex;
+  mutable std::condition_variable_any stateCv;
   std::string linkError = "not connected";
   std::string readerScheduling = "not started";
   rtde::ControllerVersion controllerVersion;
@@ -72,7 +74,7 @@ struct RtdeClient::Impl {
   RtdeHealth counters;
   std::deque<rtde::TextMessage> messages;
 
-  std::mutex callbackMutex;
+  PriorityInheritanceMutex callbackMutex;
   std::function<void(const RtdeState&)> callback;
 
   // rtde_client.cpp

@@ -30,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "devices/priority_inheritance_mutex.hpp"
 #include "devices/robot_io.hpp"
 #include "devices/rtde_client.hpp"
 #include "devices/ur_control_script.hpp"
@@ -200,7 +201,8 @@ class UrRobot : public RobotIo {
   std::uint8_t m_inputRecipe = 0;
 
   std::mutex m_commandMutex;  ///< serialises commands (held while a discrete command waits for its ack)
-  std::mutex m_writeMutex;    ///< guards m_current and the RTDE send of the input package
+  /// Guards m_current and the RTDE send of the input package (the keepalive, a real-time thread, takes it too).
+  PriorityInheritanceMutex m_writeMutex;
   Command m_current;
   std::int32_t m_sequence = 0;                       ///< sequence number in the registers now
   std::int32_t m_lastAsync = 0;                      ///< the last asynchronous move's sequence number

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "devices/priority_inheritance_mutex.hpp"
 #include "devices/tcp_socket.hpp"
 #include "rtde_server_io.hpp"
 #include "sim/rtde_server.hpp"
@@ -25,17 +26,17 @@ struct RtdeServer::Impl {
   std::thread acceptThread;
   std::atomic<bool> stopping{false};
 
-  mutable std::mutex sessionsMutex;
+  mutable devices::PriorityInheritanceMutex sessionsMutex;  // the sessions are real-time threads
   std::vector<std::shared_ptr<RtdeSession>> sessions;
   std::uint64_t nextSessionId = 1;
 
-  std::mutex ownersMutex;
+  devices::PriorityInheritanceMutex ownersMutex;
   std::map<std::string, RtdeSession*> owners;  ///< input name -> the session writing it
 
-  mutable std::mutex statsMutex;
+  mutable devices::PriorityInheritanceMutex statsMutex;
   RtdeServerStats stats;
 
-  std::mutex messagesMutex;
+  devices::PriorityInheritanceMutex messagesMutex;
   std::deque<devices::rtde::TextMessage> received;
 
   devices::rtde::ControllerVersion version() const {
@@ -111,7 +112,7 @@ class RtdeSession {
   std::map<std::uint8_t, InputRecipe> m_inputs;
   std::uint8_t m_lastInputId = 0;
 
-  std::mutex m_outboxMutex;
+  devices::PriorityInheritanceMutex m_outboxMutex;
   std::vector<devices::rtde::TextMessage> m_outbox;
 
   // Streaming: packages go out on robot cycles origin + k * decimation. The expected time of a cycle is

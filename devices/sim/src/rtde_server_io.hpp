@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "devices/priority_inheritance_mutex.hpp"
 #include "devices/rtde_protocol.hpp"
 #include "sim/sim_robot.hpp"
 
@@ -43,7 +44,7 @@ class RtdeServerIo {
   Overlay overlay() const;
 
   SimRobot& m_robot;
-  mutable std::mutex m_mutex;
+  mutable devices::PriorityInheritanceMutex m_mutex;  // taken by the RTDE sessions (real-time threads)
   Overlay m_overlay;
 };
 

@@ -8,6 +8,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "devices/priority_inheritance_mutex.hpp"
 #include "sim/sim_robot.hpp"
 #include "sim_robot_motion.hpp"
 
@@ -40,7 +41,9 @@ struct SimRobot::Impl {
   detail::Arm arm;
   double dt = 0.002;
 
-  mutable std::mutex mutex;
+  /// The real-time threads (control loop, program, RTDE sessions) share it with the ordinary ones (camera,
+  /// TOF, dashboard): it inherits priority.
+  mutable devices::PriorityInheritanceMutex mutex;
   std::uint64_t seq = 0;
   std::array<RobotSnapshot, SimRobot::kRecentCycles> recent;  ///< end-of-cycle snapshots, by seq % size
   Joints q{}, qd{}, qdd{};
