@@ -7,13 +7,13 @@
 #include <cmath>
 #include <sstream>
 
-#include "pipeline/cell_plan_params.hpp"
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/scan_frontal.hpp"
 #include "pipeline/scan_segmentation.hpp"
 #include "pipeline/shot_zones.hpp"
 #include "render/plan_markers.hpp"
 #include "render/region_colours.hpp"
+#include "worker/plan_task.hpp"
 #include "worker/scan_task.hpp"
 
 using Clock = std::chrono::steady_clock;
@@ -248,36 +248,28 @@ void Console::startPlan() {
     m_messageIsError = true;
     return;
   }
-  const std::vector<FaceRegion> regions = regionsToPlan();
-  const ShotPlanParams params = shotPlanParamsFor(m_params.config, *laser, m_planStep.settings.pattern);
+  PlanTaskParams params;
+  params.config = m_params.config;
+  params.laser = *laser;
+  params.pattern = m_planStep.settings.pattern;
+  params.regions = regionsToPlan();
+  params.source = "console";
   auto pending = std::make_shared<PlanOutcome>();
   pending->laser = *laser;
-  pending->pattern = params.layout.pattern;
+  pending->pattern = params.pattern;
   auto points = std::make_shared<std::vector<SurfacePoint>>(m_shown.points);
   auto labels = std::make_shared<std::vector<FaceRegion>>(m_shownLabels);
   const bool started = m_runner.start(
       "plan",
-      [pending, points, labels, regions, params, tof = m_params.config.endEffector.tof,
-       safety = m_params.config.safety](const TaskRunner::Progress& progress,
-                                        const std::atomic<bool>&) -> Expected<void> {
-        progress("planning " + std::to_string(regions.size()) + " regions (" + toString(params.layout.pattern) + ")");
+      [pending, points, labels, params, hasNormals = m_shown.hasNormals](const TaskRunner::Progress& progress,
+                                                                         const std::atomic<bool>&) -> Expected<void> {
+        progress("planning " + std::to_string(params.regions.size()) + " regions (" + toString(params.pattern) + ")");
         const auto start = Clock::now();
-        auto plan = planShots(*points, *labels, regions, params);
-        if (!plan) return tl::unexpected(plan.error());
-        annotateShotZones(*plan, *points, tof, safety);
+        auto planned = planRegions(*points, *labels, hasNormals, params);
+        if (!planned) return tl::unexpected(planned.error());
         pending->seconds = std::chrono::duration<double>(Clock::now() - start).count();
-        pending->plan = std::move(*plan);
-        for (const RegionPlan& r : pending->plan.regions) {
-          char line[160];
-          if (r.error) {
-            std::snprintf(line, sizeof line, "%s: %s", r.name.c_str(), r.error->message.c_str());
-          } else {
-            std::snprintf(line, sizeof line, "%s: %zu shots, Phi %.1f %%, %zu unreachable, %zu outside the TOF zone",
-                          r.name.c_str(), r.shots.size(), 100 * r.coverage.coveredFraction, r.unreachable,
-                          r.outsideOperationZone);
-          }
-          progress(line);
-        }
+        for (const std::string& line : describePlan(*planned, params.laser)) progress(line);
+        pending->plan = std::move(planned->plan);
         return {};
       });
   if (!started) {
