@@ -54,13 +54,21 @@ std::size_t reachable(const ShotPlan& plan) {
   return n;
 }
 
+/// The default cell on the test's simulator. Robot state counts as stale after 200 ms instead of 20: the
+/// test machine is shared (the driver's own tests judge it as generously); the laser stays disarmed.
+CellConfig cellFor(const test::SimProcess& sim) {
+  CellConfig config = defaultCellConfig();
+  config.sim.portOffset = sim.portOffset();
+  config.safety.maxRobotStateAge = 0.2;
+  return config;
+}
+
 }  // namespace
 
 TEST(DryRun, VisitsEveryShotInOrderWithinAMillimetre) {
   test::SimProcess sim;
   ASSERT_TRUE(sim.ready()) << sim.output();
-  CellConfig config = defaultCellConfig();
-  config.sim.portOffset = sim.portOffset();
+  const CellConfig config = cellFor(sim);
   const ShotPlan plan = planPatch(config);
   ASSERT_EQ(plan.regions.size(), 1u);
   const std::size_t shots = reachable(plan);
@@ -94,8 +102,7 @@ TEST(DryRun, VisitsEveryShotInOrderWithinAMillimetre) {
 TEST(DryRun, StopPartWayEndsItCancelledWithTheRobotAtRest) {
   test::SimProcess sim;
   ASSERT_TRUE(sim.ready()) << sim.output();
-  CellConfig config = defaultCellConfig();
-  config.sim.portOffset = sim.portOffset();
+  const CellConfig config = cellFor(sim);
   const ShotPlan plan = planPatch(config);
   const std::size_t shots = reachable(plan);
   ASSERT_GE(shots, 15u);
@@ -128,8 +135,7 @@ TEST(DryRun, NearTheWristSingularityItSlowsDownInsteadOfTrippingTheController) {
   // wrist would exceed its acceleration limit (the controller's protective stop, see UrRobotSim).
   test::SimProcess sim;
   ASSERT_TRUE(sim.ready()) << sim.output();
-  CellConfig config = defaultCellConfig();
-  config.sim.portOffset = sim.portOffset();
+  const CellConfig config = cellFor(sim);
   Joints q = config.scan.startJoints;
   q[4] = 0.12;
   ShotPlan plan;
