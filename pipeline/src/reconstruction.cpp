@@ -75,13 +75,17 @@ Expected<Reconstruction> reconstructFace(std::span<const ViewCloud> views, const
   std::iota(order.begin(), order.end(), std::size_t{1});
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return angleBetween(0, a) < angleBetween(0, b); });
+  // Each view's grid and cloud carried by its correction, once it is registered (the frontal view's: as is).
+  std::vector<Cloud> movedGrids(views.size()), movedClouds(views.size());
+  movedGrids[0] = grids[0];
+  movedClouds[0] = views[0].cloud;
   std::vector<std::size_t> registered{0};
   for (std::size_t i : order) {
     Cloud model, modelColours;
     for (std::size_t j : registered) {
       if (j != 0 && angleBetween(i, j) >= angleBetween(i, 0)) continue;
-      append(model, transformed(grids[j], out.views[j].correction));
-      append(modelColours, transformed(views[j].cloud, out.views[j].correction));
+      append(model, movedGrids[j]);
+      append(modelColours, movedClouds[j]);
     }
     model.hasNormals = true;
     modelColours.hasColors = true;
@@ -108,14 +112,16 @@ Expected<Reconstruction> reconstructFace(std::span<const ViewCloud> views, const
       accept(coloredIcp(views[i].cloud, modelColours, reg.correction, params.colored), reg.colored,
              "point-to-plane result kept", "colored");
     }
+    movedGrids[i] = transformed(grids[i], reg.correction);
+    movedClouds[i] = transformed(views[i].cloud, reg.correction);
     registered.push_back(i);
   }
 
   Cloud fused, support;
   fused.hasColors = support.hasColors = true;
   for (std::size_t i = 0; i < views.size(); ++i) {
-    append(fused, transformed(grids[i], out.views[i].correction));
-    for (const SurfacePoint& p : transformed(views[i].cloud, out.views[i].correction).points) {
+    append(fused, movedGrids[i]);
+    for (const SurfacePoint& p : movedClouds[i].points) {
       if (p.x.allFinite()) support.points.push_back(p);
     }
   }
