@@ -212,7 +212,7 @@ laser_add_test(plan_cli_test
 add_dependencies(plan_cli_test skinlaser skinlaser_assets)
 if(LASER_BUILD_BENCHMARKS)
   add_executable(plan_bench bench/plan_bench.cpp)
-  target_link_libraries(plan_bench PRIVATE skinlaser::pipeline benchmark::benchmark nlohmann_json::nlohmann_json
+  target_link_libraries(plan_bench PRIVATE skinlaser::pipeline benchmark::benchmark nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
     skinlaser::options)
   target_include_directories(plan_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(plan_bench PRIVATE LASER_ASSET_DIR="${SKINLASER_ASSET_DIR}")

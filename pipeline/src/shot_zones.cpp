@@ -14,11 +14,12 @@ void annotateShotZones(ShotPlan& plan, std::span<const SurfacePoint> cloud, cons
       if (s.joints) shots.push_back(&s);
     }
   }
+  const TofRayCaster caster(cloud, params);
   const auto n = static_cast<std::ptrdiff_t>(shots.size());
 #pragma omp parallel for schedule(dynamic, 8)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     PlannedShot& s = *shots[std::size_t(i)];
-    const std::array<TofRay, 3> rays = castTofRays(s.pose.T_B_E, tof, cloud, params);
+    const std::array<TofRay, 3> rays = caster.cast(s.pose.T_B_E, tof);
     const std::array<double, 3> readings = {rays[0].reading, rays[1].reading, rays[2].reading};
     s.tofZone = classifyZone(readings, safety);
   }

@@ -3,6 +3,8 @@
 //  - SegmentFace/100k: about 100 000 points labelled with the seven regions (target: <= 10 ms);
 //  - PlanSevenRegions/hex, /s-path: all seven regions planned together from the 200 000-point cloud,
 //    tool poses and UR5 reachability included (target: <= 50 ms);
+//  - ShotZones: the TOF zone of every shot of the hexagonal plan (three rays per shot cast on the cloud),
+//    and /every_point: the same with every point tested for every ray (castTofRays per shot), for the ratio;
 //  - LayoutOneRegion/forehead: the shot layout of the largest region alone.
 //   plan_bench --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
@@ -11,6 +13,7 @@
 #include <stdexcept>
 
 #include "pipeline/shot_plan.hpp"
+#include "pipeline/shot_zones.hpp"
 #include "seated_head.hpp"
 
 using namespace skinlaser;
@@ -69,6 +72,62 @@ void PlanSevenRegions(benchmark::State& state, ShotPattern pattern) {
 }
 BENCHMARK_CAPTURE(PlanSevenRegions, hex, ShotPattern::Hex)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(PlanSevenRegions, s_path, ShotPattern::SPath)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The TOF zone of every planned shot (the three sensors' rays cast on the cloud at each shot's pose), as
+/// the worker's plan task adds it to a plan.
+void ShotZones(benchmark::State& state) {
+  const Labelled& l = labelled(test::kSeatedHeadDensity);
+  const CellConfig config = defaultCellConfig();
+  ShotPlanParams params;
+  params.tool.T_E_L = config.endEffector.T_E_L;
+  auto plan = planShots(l.head.points, l.labels, kFaceRegions, params);
+  if (!plan) {
+    state.SkipWithError(plan.error().message.c_str());
+    return;
+  }
+  for (auto _ : state) {
+    annotateShotZones(*plan, l.head.points, config.endEffector.tof, config.safety);
+    benchmark::DoNotOptimize(plan->regions.front().outsideOperationZone);
+  }
+  state.counters["points"] = static_cast<double>(l.head.points.size());
+  state.counters["shots"] = static_cast<double>(shotCount(*plan, true));
+  state.counters["outside"] = static_cast<double>(shotsOutsideOperationZone(*plan));
+}
+BENCHMARK(ShotZones)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The same readings with every point tested for every ray (castTofRays per shot), for the ratio.
+void ShotZonesEveryPoint(benchmark::State& state) {
+  const Labelled& l = labelled(test::kSeatedHeadDensity);
+  const CellConfig config = defaultCellConfig();
+  ShotPlanParams params;
+  params.tool.T_E_L = config.endEffector.T_E_L;
+  auto plan = planShots(l.head.points, l.labels, kFaceRegions, params);
+  if (!plan) {
+    state.SkipWithError(plan.error().message.c_str());
+    return;
+  }
+  std::vector<const PlannedShot*> shots;
+  for (const RegionPlan& r : plan->regions) {
+    for (const PlannedShot& s : r.shots) {
+      if (s.joints) shots.push_back(&s);
+    }
+  }
+  std::size_t outside = 0;
+  for (auto _ : state) {
+    outside = 0;
+    const auto n = static_cast<std::ptrdiff_t>(shots.size());
+#pragma omp parallel for schedule(dynamic, 8) reduction(+ : outside)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const auto rays = castTofRays(shots[std::size_t(i)]->pose.T_B_E, config.endEffector.tof, l.head.points);
+      const std::array<double, 3> readings = {rays[0].reading, rays[1].reading, rays[2].reading};
+      outside += classifyZone(readings, config.safety) != SafetyZone::Operation;
+    }
+  }
+  state.counters["points"] = static_cast<double>(l.head.points.size());
+  state.counters["shots"] = static_cast<double>(shots.size());
+  state.counters["outside"] = static_cast<double>(outside);
+}
+BENCHMARK(ShotZonesEveryPoint)->Name("ShotZones/every_point")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void LayoutForehead(benchmark::State& state) {
   const Labelled& l = labelled(test::kSeatedHeadDensity);

@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include "pipeline/plan_json.hpp"
@@ -93,6 +95,68 @@ TEST(SafetyZone, ANonFinitePointIsNotSkin) {
   skin.insert(skin.begin(), nan);
   const auto rays = castTofRays(Pose::Identity(), tool.tof, skin);
   for (const TofRay& ray : rays) EXPECT_NEAR(ray.reading, 0.125, 1e-6);
+}
+
+/// A cap of a sphere (radius 90 mm, centre 0.25 m along z, the part facing the origin) sampled at random,
+/// with a few non-finite points among them.
+std::vector<SurfacePoint> randomCap(std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<SurfacePoint> points;
+  for (int k = 0; k < 20000; ++k) {
+    const double z = -u(rng), phi = 2 * M_PI * u(rng), rho = std::sqrt(1 - z * z);
+    SurfacePoint p;
+    p.x = (Eigen::Vector3d(0, 0, 0.25) + 0.09 * Eigen::Vector3d(rho * std::cos(phi), rho * std::sin(phi), z))
+              .cast<float>();
+    points.push_back(p);
+    if (k % 5000 == 0) {
+      SurfacePoint nan;
+      nan.x = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+      points.push_back(nan);
+    }
+  }
+  return points;
+}
+
+bool sameReading(double a, double b) {
+  return (std::isnan(a) && std::isnan(b)) || a == b;
+}
+
+TEST(SafetyZone, TheCasterForManyPosesReadsWhatEachSingleCastReads) {
+  const EndEffectorConfig tool;
+  const std::vector<SurfacePoint> cap = randomCap(7);
+  const TofRayCaster caster(cap);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::size_t hits = 0, misses = 0, tooNear = 0;
+  for (int k = 0; k < 400; ++k) {
+    // Poses around the cap: the beam roughly at the sphere, some rays past its rim, some from too near.
+    Pose T_B_E = Pose::Identity();
+    T_B_E.linear() = Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized() +
+                                                         Eigen::Vector3d(1e-3, 0, 0))
+                         .toRotationMatrix();
+    T_B_E.translation() = Eigen::Vector3d(0.08 * u(rng), 0.08 * u(rng), 0.05 * u(rng) + (k % 10 == 0 ? 0.09 : 0.0));
+    const auto single = castTofRays(T_B_E, tool.tof, cap);
+    const auto many = caster.cast(T_B_E, tool.tof);
+    for (std::size_t i = 0; i < 3; ++i) {
+      EXPECT_TRUE(sameReading(single[i].reading, many[i].reading))
+          << "pose " << k << " sensor " << i << ": " << single[i].reading << " vs " << many[i].reading;
+      EXPECT_NEAR((single[i].origin - many[i].origin).norm(), 0.0, 1e-15);
+      EXPECT_NEAR((single[i].direction - many[i].direction).norm(), 0.0, 1e-15);
+      hits += std::isfinite(single[i].reading);
+      misses += std::isinf(single[i].reading);
+      tooNear += std::isnan(single[i].reading);
+    }
+  }
+  // The poses exercise every kind of reading.
+  EXPECT_GT(hits, 300u);
+  EXPECT_GT(misses, 20u);
+  EXPECT_GT(tooNear, 5u);
+  std::cout << hits << " readings, " << misses << " with nothing in range, " << tooNear << " too near\n";
+  // An empty cloud: nothing in range.
+  const std::vector<SurfacePoint> none;
+  const auto empty = TofRayCaster(none).cast(Pose::Identity(), tool.tof);
+  for (const TofRay& ray : empty) EXPECT_TRUE(std::isinf(ray.reading));
 }
 
 TEST(SafetyZone, EveryReachableShotOfAPlanGetsItsZoneAndItSurvivesPlanJson) {

@@ -1,6 +1,6 @@
 #pragma once
 // Whether the laser could fire at each planned shot: the zone the tool's three TOF sensors would read at
-// the shot's flange pose over the planned cloud (castTofRays, classifyZone). The laser fires only in the
+// the shot's flange pose over the planned cloud (TofRayCaster, classifyZone). The laser fires only in the
 // operation zone; where a sensor 35 mm off the beam sees the skin nearer than the band (beside the nose)
 // or no skin at all and the others too far, the treatment executive would inhibit the pulse. Pure.
 #include <span>
