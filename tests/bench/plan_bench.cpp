@@ -73,25 +73,32 @@ void PlanSevenRegions(benchmark::State& state, ShotPattern pattern) {
 BENCHMARK_CAPTURE(PlanSevenRegions, hex, ShotPattern::Hex)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(PlanSevenRegions, s_path, ShotPattern::SPath)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// The hexagonal plan of the seven regions on the 200 000-point head (made once).
+const ShotPlan& hexPlan() {
+  static const ShotPlan plan = [] {
+    const Labelled& l = labelled(test::kSeatedHeadDensity);
+    ShotPlanParams params;
+    params.tool.T_E_L = defaultCellConfig().endEffector.T_E_L;
+    auto p = planShots(l.head.points, l.labels, kFaceRegions, params);
+    if (!p) throw std::runtime_error(p.error().message);
+    return *std::move(p);
+  }();
+  return plan;
+}
+
 /// The TOF zone of every planned shot (the three sensors' rays cast on the cloud at each shot's pose), as
 /// the worker's plan task adds it to a plan.
 void ShotZones(benchmark::State& state) {
   const Labelled& l = labelled(test::kSeatedHeadDensity);
   const CellConfig config = defaultCellConfig();
-  ShotPlanParams params;
-  params.tool.T_E_L = config.endEffector.T_E_L;
-  auto plan = planShots(l.head.points, l.labels, kFaceRegions, params);
-  if (!plan) {
-    state.SkipWithError(plan.error().message.c_str());
-    return;
-  }
+  ShotPlan plan = hexPlan();
   for (auto _ : state) {
-    annotateShotZones(*plan, l.head.points, config.endEffector.tof, config.safety);
-    benchmark::DoNotOptimize(plan->regions.front().outsideOperationZone);
+    annotateShotZones(plan, l.head.points, config.endEffector.tof, config.safety);
+    benchmark::DoNotOptimize(plan.regions.front().outsideOperationZone);
   }
   state.counters["points"] = static_cast<double>(l.head.points.size());
-  state.counters["shots"] = static_cast<double>(shotCount(*plan, true));
-  state.counters["outside"] = static_cast<double>(shotsOutsideOperationZone(*plan));
+  state.counters["shots"] = static_cast<double>(shotCount(plan, true));
+  state.counters["outside"] = static_cast<double>(shotsOutsideOperationZone(plan));
 }
 BENCHMARK(ShotZones)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -99,15 +106,8 @@ BENCHMARK(ShotZones)->Unit(benchmark::kMillisecond)->UseRealTime();
 void ShotZonesEveryPoint(benchmark::State& state) {
   const Labelled& l = labelled(test::kSeatedHeadDensity);
   const CellConfig config = defaultCellConfig();
-  ShotPlanParams params;
-  params.tool.T_E_L = config.endEffector.T_E_L;
-  auto plan = planShots(l.head.points, l.labels, kFaceRegions, params);
-  if (!plan) {
-    state.SkipWithError(plan.error().message.c_str());
-    return;
-  }
   std::vector<const PlannedShot*> shots;
-  for (const RegionPlan& r : plan->regions) {
+  for (const RegionPlan& r : hexPlan().regions) {
     for (const PlannedShot& s : r.shots) {
       if (s.joints) shots.push_back(&s);
     }
