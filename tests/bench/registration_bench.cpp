@@ -47,7 +47,12 @@
 // mm and E's angle in deg. Fitness / rmse: as each side reports it for its last (2 mm) level, and "common":
 // both final transforms evaluated by this program on the 2 mm grids (source.ply onto target.ply, 3 mm).
 //
-//   OMP_NUM_THREADS=1 registration_bench [--reps N] [--out DIR] [--python PATH (default /usr/bin/python3)]
+//   OMP_NUM_THREADS=1 registration_bench [--reps N] [--seed S] [--seeds N] [--out DIR] [--python PATH (default
+//   /usr/bin/python3)]
+// --seed S (default 1): the injected errors are drawn from seed 10 + S and the camera noise of view i from
+// 100 S + i, so that several seeds give independent pairs.
+// --seeds N: N seeds from S on, each printed as above, then their sum: time, mean and worst error per side,
+// and on how many pairs ours was the nearer to the truth.
 // Exit code 0 when our figures were produced (with or without the peer), 1 otherwise.
 #include <omp.h>
 
@@ -179,7 +184,7 @@ Expected<void> writeText(const fs::path& path, const std::string& text) {
 }
 
 /// Renders the views, prepares them as reconstructFace does and writes one folder per side view.
-Expected<std::vector<Pair>> writePairs(const fs::path& out, const ReconstructionParams& params) {
+Expected<std::vector<Pair>> writePairs(const fs::path& out, const ReconstructionParams& params, int seed) {
   auto context = render::createHeadlessContext();
   if (!context) return tl::unexpected(context.error());
   auto mesh = loadMesh(builtinHeadPath());
@@ -200,14 +205,14 @@ Expected<std::vector<Pair>> writePairs(const fs::path& out, const Reconstruction
   const Pose T_B_F = scan->T_B_F;
   const ViewpointPlan* viewpoints = &scan->plan;
 
-  std::mt19937 rng(11);
+  std::mt19937 rng(static_cast<std::uint32_t>(10 + seed));
   std::normal_distribution<double> gauss;
   auto unit = [&] { return Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized(); };
   std::vector<ViewCloud> views;
   std::vector<Pair> pairs;
   for (std::size_t i = 0; i < viewpoints->visit.size(); ++i) {
     const Viewpoint& v = viewpoints->visit[i];
-    auto images = renderer->render(v.T_B_C, T_B_H, 100 + i);
+    auto images = renderer->render(v.T_B_C, T_B_H, static_cast<std::uint64_t>(100 * seed) + i);
     if (!images) return tl::unexpected(images.error());
     auto face = landmarker->detectPrimary(images->color);
     if (!face) return tl::unexpected(face.error());
@@ -417,7 +422,8 @@ void printRatio(const char* side, const SideResult& ours, const SideResult& peer
 /// Sums of the times and iterations over the pairs; the worst errors.
 struct Totals {
   SideResult sum;
-  double worstMm = 0, worstDeg = 0;
+  double worstMm = 0, worstDeg = 0, sumMm = 0, sumDeg = 0;
+  int pairs = 0;
   void add(const SideResult& r, const Pair& p) {
     sum.p2pMs += r.p2pMs;
     sum.coloredMs += r.coloredMs;
@@ -427,33 +433,34 @@ struct Totals {
     const auto [t, a] = poseError(r.T, p);
     worstMm = std::max(worstMm, t * 1e3);
     worstDeg = std::max(worstDeg, a / kDeg);
+    sumMm += t * 1e3;
+    sumDeg += a / kDeg;
+    ++pairs;
   }
   void print(const char* label, const char* side) const {
     std::printf("%-20s %-9s %8.1f %4d %9.1f %4d %9.1f %8.4f %8.4f\n", label, side, sum.p2pMs, sum.p2pIterations,
                 sum.coloredMs, sum.coloredIterations, sum.totalMs, worstMm, worstDeg);
   }
+  void printMean(const char* label, const char* side) const {
+    std::printf("%-20s %-9s %8s %4s %9s %4s %9s %8.4f %8.4f\n", label, side, "", "", "", "", "", sumMm / pairs,
+                sumDeg / pairs);
+  }
 };
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  int reps = 7;
-  fs::path out = LASER_BENCH_OUT;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--reps" && i + 1 < argc) {
-      reps = std::max(1, std::atoi(argv[++i]));
-    } else if (arg == "--out" && i + 1 < argc) {
-      out = argv[++i];
-    } else if (arg == "--python" && i + 1 < argc) {
-      peerPython = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: %s [--reps N] [--out DIR] [--python PATH]\n", argv[0]);
-      return 1;
-    }
-  }
+/// Totals of each side over several seeds' pairs, and the pairs where ours was the more accurate.
+struct SeedTotals {
+  Totals ours, own;
+  int pairs = 0, oursNearerMm = 0, oursNearerDeg = 0;
+  bool peer = true;
+};
+
+/// One seed's pairs: written, registered by both sides, printed. Adds to `all`; 0 when our figures were
+/// produced.
+int runSeed(int seed, int reps, const fs::path& out, SeedTotals& all) {
   const ReconstructionParams params;  // the reconstruction's defaults, for both sides
-  auto pairs = writePairs(out, params);
+  auto pairs = writePairs(out, params, seed);
   if (!pairs) {
     std::fprintf(stderr, "registration_bench: preparing the views failed: %s\n", pairs.error().message.c_str());
     return 1;
@@ -463,8 +470,8 @@ int main(int argc, char** argv) {
     std::printf("peer not run: %s cannot import open3d (install the Debian package python3-open3d); our figures only\n",
                 peerPython.c_str());
   }
-  std::printf("registration_bench: %zu pairs in %s, median of %d runs, %d OpenMP threads, load average %s\n",
-              pairs->size(), out.c_str(), reps, omp_get_max_threads(), loadAverage().c_str());
+  std::printf("registration_bench: %zu pairs in %s, seed %d, median of %d runs, %d OpenMP threads, load average %s\n",
+              pairs->size(), out.c_str(), seed, reps, omp_get_max_threads(), loadAverage().c_str());
 
   const double commonDistance = kCorrespondenceFactor * params.colored.levels.back().voxel;
   std::vector<PairResult> results;
@@ -540,9 +547,71 @@ int main(int argc, char** argv) {
     same.print("", "Open3D=it");
     printRatio("ratio", ours.sum, own.sum);
     printRatio("ratio=it", ours.sum, same.sum);
+    std::printf("mean error over the pairs\n");
+    ours.printMean("mean", "ours");
+    own.printMean("", "Open3D");
+    same.printMean("", "Open3D=it");
   } else {
     std::printf("%-20s %-9s peer not run (overall)\n", "", "Open3D");
   }
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    const Pair& p = (*pairs)[k];
+    const PairResult& r = results[k];
+    all.ours.add(r.ours, p);
+    ++all.pairs;
+    if (!r.peer) {
+      all.peer = false;
+      continue;
+    }
+    all.own.add(r.peer->own, p);
+    const auto [to, ao] = poseError(r.ours.T, p);
+    const auto [tp, ap] = poseError(r.peer->own.T, p);
+    all.oursNearerMm += to <= tp;
+    all.oursNearerDeg += ao <= ap;
+  }
   std::printf("\nload average at the end %s\n", loadAverage().c_str());
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  int reps = 7, seed = 1, seeds = 1;
+  fs::path out = LASER_BENCH_OUT;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--reps" && i + 1 < argc) {
+      reps = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--seed" && i + 1 < argc) {
+      seed = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--seeds" && i + 1 < argc) {
+      seeds = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--out" && i + 1 < argc) {
+      out = argv[++i];
+    } else if (arg == "--python" && i + 1 < argc) {
+      peerPython = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: %s [--reps N] [--seed S] [--seeds N] [--out DIR] [--python PATH]\n", argv[0]);
+      return 1;
+    }
+  }
+  SeedTotals all;
+  for (int k = 0; k < seeds; ++k) {
+    if (k > 0) std::printf("\n");
+    const int code = runSeed(seed + k, reps, seeds > 1 ? out / ("seed" + std::to_string(seed + k)) : out, all);
+    if (code != 0) return code;
+  }
+  if (seeds > 1) {
+    std::printf("\nall %d seeds (%d pairs): times summed, errors mean and worst\n", seeds, all.pairs);
+    std::printf("%-9s %9s %8s %8s %8s %8s\n", "side", "total ms", "mean mm", "mean deg", "worst mm", "worst deg");
+    auto row = [](const char* side, const Totals& t) {
+      std::printf("%-9s %9.1f %8.4f %8.4f %8.4f %8.4f\n", side, t.sum.totalMs, t.sumMm / t.pairs, t.sumDeg / t.pairs,
+                  t.worstMm, t.worstDeg);
+    };
+    row("ours", all.ours);
+    if (all.peer) {
+      row("Open3D", all.own);
+      std::printf("ratio %.2f; ours the nearer to the truth on %d of %d pairs in translation, %d in angle\n",
+                  all.ours.sum.totalMs / all.own.sum.totalMs, all.oursNearerMm, all.pairs, all.oursNearerDeg);
+    }
+  }
   return 0;
 }
