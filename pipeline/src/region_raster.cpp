@@ -200,48 +200,6 @@ std::vector<std::uint8_t> RegionRaster::closedMask(const std::vector<float>& nea
   return out;
 }
 
-std::optional<std::size_t> RegionRaster::cellAt(double s, double t) const {
-  if (!inGrid(s, t)) return std::nullopt;
-  const int c = std::min(m_cols - 1, static_cast<int>((s - m_s0) / m_cell));
-  const int r = std::min(m_rows - 1, static_cast<int>((t - m_t0) / m_cell));
-  return index(c, r);
-}
-
-bool RegionRaster::inGrid(double s, double t) const {
-  return s >= m_s0 && s < sEnd() && t >= m_t0 && t < tEnd();
-}
-
-bool RegionRaster::onRegion(double s, double t) const {
-  const auto k = cellAt(s, t);
-  return k && m_mask[*k] != 0;
-}
-
-bool RegionRaster::onSelection(double s, double t) const {
-  const auto k = cellAt(s, t);
-  return k && m_selection[*k] != 0;
-}
-
-double RegionRaster::edgeDistance(double s, double t) const {
-  const auto k = cellAt(s, t);
-  return k ? m_edge[*k] : 0.0;
-}
-
-double RegionRaster::selectionEdgeDistance(double s, double t) const {
-  const auto k = cellAt(s, t);
-  return k ? m_selectionEdge[*k] : 0.0;
-}
-
-double RegionRaster::height(double s, double t) const {
-  if (m_cols < 2 || m_rows < 2) return m_height[0];
-  const double fc = std::clamp((s - m_s0) / m_cell - 0.5, 0.0, static_cast<double>(m_cols - 1));
-  const double fr = std::clamp((t - m_t0) / m_cell - 0.5, 0.0, static_cast<double>(m_rows - 1));
-  const int c = std::min(m_cols - 2, static_cast<int>(fc)), r = std::min(m_rows - 2, static_cast<int>(fr));
-  const double u = fc - c, v = fr - r;
-  const double h00 = m_height[index(c, r)], h10 = m_height[index(c + 1, r)];
-  const double h01 = m_height[index(c, r + 1)], h11 = m_height[index(c + 1, r + 1)];
-  return (1 - v) * ((1 - u) * h00 + u * h10) + v * ((1 - u) * h01 + u * h11);
-}
-
 std::size_t RegionRaster::regionCells() const {
   return static_cast<std::size_t>(std::count(m_mask.begin(), m_mask.end(), std::uint8_t{1}));
 }

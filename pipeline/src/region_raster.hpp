@@ -9,6 +9,7 @@
 //    every point of the other regions at about the same height, after closing the sampling holes (and
 //    filling small enclosed holes that no other point lies in).
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -47,17 +48,39 @@ class RegionRaster {
                std::span<const Eigen::Vector3d> others, std::span<const Eigen::Vector3d> shared,
                const RegionRasterParams& params);
 
-  bool inGrid(double s, double t) const;
+  // The lookups below run millions of times per plan: defined here, to be inlined.
+  bool inGrid(double s, double t) const { return s >= m_s0 && s < sEnd() && t >= m_t0 && t < tEnd(); }
   /// On the region (nearest cell).
-  bool onRegion(double s, double t) const;
+  bool onRegion(double s, double t) const {
+    const auto k = cellAt(s, t);
+    return k && m_mask[*k] != 0;
+  }
   /// On the region or a shared neighbour (what a disk may cover).
-  bool onSelection(double s, double t) const;
+  bool onSelection(double s, double t) const {
+    const auto k = cellAt(s, t);
+    return k && m_selection[*k] != 0;
+  }
   /// m, distance (in the plane) from (s, t) to the nearest cell off the region; 0 off the region.
-  double edgeDistance(double s, double t) const;
+  double edgeDistance(double s, double t) const {
+    const auto k = cellAt(s, t);
+    return k ? m_edge[*k] : 0.0;
+  }
   /// m, the same for the region with its shared neighbours (what a disk may cover).
-  double selectionEdgeDistance(double s, double t) const;
+  double selectionEdgeDistance(double s, double t) const {
+    const auto k = cellAt(s, t);
+    return k ? m_selectionEdge[*k] : 0.0;
+  }
   /// Surface height, bilinear between cell centres (clamped at the grid's edge).
-  double height(double s, double t) const;
+  double height(double s, double t) const {
+    if (m_cols < 2 || m_rows < 2) return m_height[0];
+    const double fc = std::clamp((s - m_s0) / m_cell - 0.5, 0.0, static_cast<double>(m_cols - 1));
+    const double fr = std::clamp((t - m_t0) / m_cell - 0.5, 0.0, static_cast<double>(m_rows - 1));
+    const int c = std::min(m_cols - 2, static_cast<int>(fc)), r = std::min(m_rows - 2, static_cast<int>(fr));
+    const double u = fc - c, v = fr - r;
+    const double h00 = m_height[index(c, r)], h10 = m_height[index(c + 1, r)];
+    const double h01 = m_height[index(c, r + 1)], h11 = m_height[index(c + 1, r + 1)];
+    return (1 - v) * ((1 - u) * h00 + u * h10) + v * ((1 - u) * h01 + u * h11);
+  }
   double cell() const { return m_cell; }
   double sBegin() const { return m_s0; }
   double sEnd() const { return m_s0 + m_cols * m_cell; }
@@ -67,7 +90,13 @@ class RegionRaster {
   int cols() const { return m_cols; }
   int rows() const { return m_rows; }
   std::size_t cellCount() const { return m_mask.size(); }
-  std::optional<std::size_t> cellAt(double s, double t) const;  ///< the cell holding (s, t), if in the grid
+  /// The cell holding (s, t), if in the grid.
+  std::optional<std::size_t> cellAt(double s, double t) const {
+    if (!inGrid(s, t)) return std::nullopt;
+    const int c = std::min(m_cols - 1, static_cast<int>((s - m_s0) / m_cell));
+    const int r = std::min(m_rows - 1, static_cast<int>((t - m_t0) / m_cell));
+    return index(c, r);
+  }
   double cellS(std::size_t k) const {
     return m_s0 + (static_cast<double>(k % static_cast<std::size_t>(m_cols)) + 0.5) * m_cell;
   }
