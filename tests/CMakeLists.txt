@@ -27,8 +27,12 @@ function(laser_add_test name)
       <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp> <filesystem> <string> <vector>)
     set_property(GLOBAL PROPERTY LASER_TEST_PCH_OWNER ${name})
   endif()
-  # LOCK: tests that hold the same lock never run at the same time (each runs a whole simulated cell and a
-  # scan client; two of them on two cores under the sanitizers can starve the host's 100 Hz RTDE keepalive).
+  # LOCK: tests that hold the same lock never run at the same time. scanning_cell: each runs a simulated
+  # cell and drives its robot through the real driver (the scans, the console, the dry runs, the driver's
+  # own streaming tests). Two of them at once on two cores starve each other's real-time threads: the
+  # test machine's kernel does not preempt kernel code (PREEMPT_NONE), so SCHED_FIFO does not bound their
+  # latency there. A clean-clone run saw the host's 100 Hz RTDE keepalive silent for 104 ms (the
+  # controller's watchdog then stopped a dry run) while a scan ran beside it.
   if(T_LOCK)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK "${T_LOCK}" LABELS "${T_LABELS}")
   else()
@@ -152,7 +156,7 @@ laser_add_test(ur_primary_dashboard_test
   LIBS skinlaser::simcell LABELS integration)
 laser_add_test(ur_robot_sim_test
   SOURCES integration/ur_robot_sim_test.cpp
-  LIBS skinlaser::devices nlohmann_json::nlohmann_json LABELS integration)
+  LIBS skinlaser::devices nlohmann_json::nlohmann_json LABELS integration LOCK scanning_cell)
 add_dependencies(ur_robot_sim_test skinlaser)
 laser_add_test(scan_cli_test
   SOURCES integration/scan_cli_test.cpp
@@ -164,7 +168,7 @@ laser_add_test(gui_test
 add_dependencies(gui_test skinlaser skinlaser_assets)
 laser_add_test(dry_run_test
   SOURCES integration/dry_run_test.cpp
-  LIBS skinlaser::app LABELS integration)
+  LIBS skinlaser::app LABELS integration LOCK scanning_cell)
 add_dependencies(dry_run_test skinlaser)
 laser_add_test(cell_monitor_test
   SOURCES integration/cell_monitor_test.cpp
