@@ -84,11 +84,14 @@ void SimLaser::onCycle(const RobotSnapshot& snap) {
   m_lastFire = fire;
 
   const bool feedback = !m_pulses.empty() && snap.time - m_pulses.back().time < m_config.feedbackWidth - kTimeEps;
+  // The energy monitor holds the pulse's energy by the time its feedback edge shows: the analog input is
+  // set first, so that no state the controller publishes in between has the edge with the energy before it
+  // (each input is its own update; the host reads the energy when it sees the edge).
+  m_robot.setStandardAnalogInput(w.energyAnalogInput,
+                                 m_pulses.empty() ? 0.0 : m_pulses.back().energy * w.voltsPerJoule);
   m_robot.setDigitalInput(w.pulseFeedbackInput, feedback);
   m_robot.setDigitalInput(w.emissionIndicatorInput, m_state != LaserState::Standby);
   m_robot.setDigitalInput(w.readyInput, m_state == LaserState::Ready);
-  m_robot.setStandardAnalogInput(w.energyAnalogInput,
-                                 m_pulses.empty() ? 0.0 : m_pulses.back().energy * w.voltsPerJoule);
 }
 
 Expected<void> SimLaser::setParam(LaserParamKey key, double value) {
