@@ -101,7 +101,7 @@ std::vector<Eigen::Vector3d> finitePoints(std::span<const SurfacePoint> cloud) {
 
 TofRayCaster::TofRayCaster(std::span<const SurfacePoint> cloud, const TofRayParams& params)
     : m_params(params), m_points(finitePoints(cloud)), m_index(m_points) {
-  m_params.beamRadius = std::max(0.0, params.beamRadius);
+  m_params.beamRadius = std::abs(params.beamRadius);  // castTofRays uses its square
   m_lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   m_hi = -m_lo;
   for (const Eigen::Vector3d& x : m_points) {

@@ -14,6 +14,7 @@ void annotateShotZones(ShotPlan& plan, std::span<const SurfacePoint> cloud, cons
       if (s.joints) shots.push_back(&s);
     }
   }
+  if (shots.empty()) return;  // nothing to cast: the cloud need not be indexed
   const TofRayCaster caster(cloud, params);
   const auto n = static_cast<std::ptrdiff_t>(shots.size());
 #pragma omp parallel for schedule(dynamic, 8)
