@@ -50,10 +50,18 @@ class BackgroundCli {
   bool waitForOutput(const std::string& text, std::chrono::seconds timeout) const {
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < end) {
+      const bool ended = hasEnded();  // before reading: output written before the end is then in the file
       if (output().find(text) != std::string::npos) return true;
+      if (ended) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     return false;
+  }
+  /// True once the process has ended (it stays a zombie until `wait` collects its status).
+  bool hasEnded() const {
+    if (m_pid <= 0) return true;
+    siginfo_t info{};
+    return ::waitid(P_PID, static_cast<id_t>(m_pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == m_pid;
   }
   void signal(int sig) const { ::kill(m_pid, sig); }
   /// The exit status, or -1 if it did not end within the timeout (then it is killed).

@@ -183,5 +183,38 @@ TEST(SimRobot, ServoLFollowsA40MmPerSecondLineWithinATenthOfAMillimetre) {
   }
 }
 
+// A host that stalls (a machine busy elsewhere) and then streams on: its next target lies 4 mm ahead, to be
+// reached in one 8 ms servo period. The joints need different accelerations to get there; the tracker
+// limits them together, so the tool catches up along the line rather than cutting a corner off it.
+TEST(SimRobot, ServoLCatchingUpAfterAStalledHostStaysOnTheLine) {
+  const double rate = 500.0, period = 0.008, speed = 0.04, length = 0.15;
+  const int stepsPerTarget = static_cast<int>(std::lround(period * rate));
+  for (const Eigen::Vector3d& u : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, 1)}) {
+    Rig line(runningParams(rate));
+    const Eigen::Vector3d a = kDown.translation(), b = a + length * u;
+    double worst = 0;
+    Pose target = kDown;
+    const int n = static_cast<int>(std::lround(length / speed / period));
+    for (int k = 1; k <= n; ++k) {
+      const double t = k * period;
+      if (t > 1.0 && t <= 1.1) {  // the host sends nothing for 100 ms; the controller runs on
+        line.step(stepsPerTarget);
+        continue;
+      }
+      target.translation() = a + speed * t * u;
+      ASSERT_TRUE(line.robot.servoL(target, period, 0.1, 300).has_value()) << "t = " << t;
+      for (int i = 0; i < stepsPerTarget; ++i) {
+        const RobotSnapshot s = line.step();
+        ASSERT_NO_FATAL_FAILURE(expectWithinJointLimits(s, kPi, 15.0, "servol after a stall"));
+        worst = std::max(worst, lineDistance(s.tcp.translation(), a, b));
+      }
+    }
+    EXPECT_EQ(line.robot.snapshot().safetyMode, SafetyMode::Normal);
+    EXPECT_LT(worst, 1e-4) << "line along " << u.transpose();
+    std::printf("servol with a 100 ms host stall, line along (%g %g %g): max distance from the line %.3g m\n", u.x(),
+                u.y(), u.z(), worst);
+  }
+}
+
 }  // namespace
 }  // namespace skinlaser::sim

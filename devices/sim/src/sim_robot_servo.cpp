@@ -57,14 +57,24 @@ MotionOutput ServoMotion::step(const MotionInput& in) {
   MotionOutput out;
   bool settled = in.time >= m_t0 + m_rampTime;
   const double w = m_omega;
+  // The tracker keeps its own velocity: the finite difference of rounded joint angles would feed
+  // quantisation noise back into the loop. Where a joint would exceed its acceleration or speed limit,
+  // all six are scaled by the same factor: the joints keep moving together, so the tool keeps to the path
+  // between its targets instead of cutting a corner when one joint saturates before the others.
+  Joints a{}, v{};
+  double aScale = 1, vScale = 1;
   for (int i = 0; i < 6; ++i) {
-    // The tracker keeps its own velocity: the finite difference of rounded joint angles would feed
-    // quantisation noise back into the loop.
-    double a = w * w * (r[i] - in.q[i]) + 2 * w * (rd[i] - m_velocity[i]);
+    a[i] = w * w * (r[i] - in.q[i]) + 2 * w * (rd[i] - m_velocity[i]);
     const double aMax = in.arm.limits.acceleration[i];
+    if (std::abs(a[i]) > aMax) aScale = std::min(aScale, aMax / std::abs(a[i]));
+  }
+  for (int i = 0; i < 6; ++i) {
+    v[i] = m_velocity[i] + aScale * a[i] * in.dt;
     const double vMax = in.arm.limits.speed[i] * in.scaling;
-    a = std::clamp(a, -aMax, aMax);
-    m_velocity[i] = std::clamp(m_velocity[i] + a * in.dt, -vMax, vMax);
+    if (std::abs(v[i]) > vMax) vScale = std::min(vScale, vMax / std::abs(v[i]));
+  }
+  for (int i = 0; i < 6; ++i) {
+    m_velocity[i] = vScale * v[i];
     out.q[i] = in.q[i] + m_velocity[i] * in.dt;
     settled = settled && std::abs(r[i] - out.q[i]) < kHoldEpsilon && std::abs(m_velocity[i]) < kHoldEpsilon;
   }
