@@ -8,7 +8,7 @@ set(LASER_TEST_OUT ${CMAKE_BINARY_DIR}/test-output)
 file(MAKE_DIRECTORY ${LASER_TEST_OUT})
 
 function(laser_add_test name)
-  cmake_parse_arguments(T "" "LOCK" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main Eigen3::Eigen
     nlohmann_json::nlohmann_json skinlaser::options)
@@ -27,14 +27,17 @@ function(laser_add_test name)
       <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp> <filesystem> <string> <vector>)
     set_property(GLOBAL PROPERTY LASER_TEST_PCH_OWNER ${name})
   endif()
-  # LOCK: tests that hold the same lock never run at the same time. scanning_cell: each runs a simulated
-  # cell and drives its robot through the real driver (the scans, the console, the dry runs, the driver's
-  # own streaming tests). Two of them at once on two cores starve each other's real-time threads: the
-  # test machine's kernel does not preempt kernel code (PREEMPT_NONE), so SCHED_FIFO does not bound their
-  # latency there. A clean-clone run saw the host's 100 Hz RTDE keepalive silent for 104 ms (the
-  # controller's watchdog then stopped a dry run) while a scan ran beside it.
-  if(T_LOCK)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK "${T_LOCK}" LABELS "${T_LABELS}")
+  # SERIAL: each of these tests runs a simulated cell and drives its robot through the real driver (the
+  # scans, the console, the dry runs, the driver's own streaming tests), and ctest runs it with no other
+  # test beside it. The test machine is a VM whose two vCPUs are each stopped for a whole 100 ms period,
+  # once every second or two, while both are busy (measured with a SCHED_FIFO thread pinned to each CPU
+  # and waking every 2 ms: with one CPU busy no wake-up came more than 20 ms late in 10 s; with both busy,
+  # 11 came 98 to 100 ms late). No thread priority helps against that: the host's 100 Hz RTDE keepalive,
+  # on a stopped vCPU, stays silent beyond the controller's 10 Hz watchdog, which then stops the robot as
+  # it must. A scan with its simulated cell keeps the CPUs busy only at times; another test beside it
+  # keeps them busy throughout.
+  if(T_SERIAL)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE LABELS "${T_LABELS}")
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
   endif()
@@ -102,7 +105,7 @@ laser_add_test(sim_robot_test
 
 laser_add_test(cli_test
   SOURCES integration/cli_test.cpp
-  LIBS skinlaser::pipeline LABELS integration LOCK scanning_cell)  # Cli.Demo* runs a whole scan
+  LIBS skinlaser::pipeline LABELS integration SERIAL)  # Cli.Demo* runs a whole scan
 add_dependencies(cli_test skinlaser)
 laser_add_test(tof10120_test
   SOURCES unit/tof10120_test.cpp
@@ -156,19 +159,19 @@ laser_add_test(ur_primary_dashboard_test
   LIBS skinlaser::simcell LABELS integration)
 laser_add_test(ur_robot_sim_test
   SOURCES integration/ur_robot_sim_test.cpp
-  LIBS skinlaser::devices nlohmann_json::nlohmann_json LABELS integration LOCK scanning_cell)
+  LIBS skinlaser::devices nlohmann_json::nlohmann_json LABELS integration SERIAL)
 add_dependencies(ur_robot_sim_test skinlaser)
 laser_add_test(scan_cli_test
   SOURCES integration/scan_cli_test.cpp
-  LIBS skinlaser::devices skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration LOCK scanning_cell)
+  LIBS skinlaser::devices skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration SERIAL)
 add_dependencies(scan_cli_test skinlaser skinlaser_assets)
 laser_add_test(gui_test
   SOURCES integration/gui_test.cpp
-  LIBS skinlaser::pipeline LABELS integration gui LOCK scanning_cell)
+  LIBS skinlaser::pipeline LABELS integration gui SERIAL)
 add_dependencies(gui_test skinlaser skinlaser_assets)
 laser_add_test(dry_run_test
   SOURCES integration/dry_run_test.cpp
-  LIBS skinlaser::app LABELS integration LOCK scanning_cell)
+  LIBS skinlaser::app LABELS integration SERIAL)
 add_dependencies(dry_run_test skinlaser)
 laser_add_test(cell_monitor_test
   SOURCES integration/cell_monitor_test.cpp
