@@ -173,10 +173,11 @@ TEST(ScanCli, ScansTheLeePerrySmithHead) {
               holeInH.z() * 1e3);
   EXPECT_GT(accuracy.facePoints, 5000u);
   EXPECT_LT(accuracy.rms, 0.0005);
-  // Measured 1.91 mm (the target: 2 mm), at the left temple. With every view registered to the frontal one
-  // alone it was 3.65 mm, at the side of the head in front of the left ear (about 96 mm behind the eyes),
-  // which the cheek's polygon still reaches. The bound leaves room for the noise.
-  EXPECT_LT(accuracy.hole, 0.003);
+  // Measured 1.63 to 2.01 mm in four runs (the target: 2 mm), at the nose's side, the left cheek or the
+  // temple. With the face crops 0.25 of the box wide at the sides and the outliers cut at 2 deviations it was
+  // 1.66 to 3.28 mm, at the steps in the skin in front of either ear (about 93 mm behind the eyes), which
+  // the cheeks' polygons still reach. The bound leaves room for the camera's noise.
+  EXPECT_LT(accuracy.hole, 0.0025);
 }
 
 TEST(ScanCli, SaysWhichDeviceItCannotReach) {

@@ -31,7 +31,9 @@ struct ReconstructionParams {
   double voxel = 0.002;        ///< m, the fused cloud's grid
   double planeRadius = 0.002;  ///< m, each voxel point onto the plane of all views' points this near
   NormalParams normals{0.005, 5};
-  OutlierParams outliers;
+  /// 3 deviations, not 2: the few points a view measures on skin it sees steeply (a step in front of the
+  /// ear) lie sparse, and at 2 deviations they went as outliers and left a hole.
+  OutlierParams outliers{20, 3.0};
 };
 
 struct ViewRegistration {

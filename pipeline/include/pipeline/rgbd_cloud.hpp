@@ -21,9 +21,10 @@ struct PixelRect {
 
 /// How far the crop reaches past dlib's face box (which spans brows to chin), as fractions of its size: up
 /// far enough for the forehead band the segmentation treats (0.45 of the nasion-chin distance above the
-/// brows), a margin elsewhere.
+/// brows), at the sides far enough that a view 40 degrees round the head still holds the skin in front of
+/// the ear (with 0.25 the Lee Perry-Smith scan left holes of up to 3.3 mm radius there), a margin below.
 struct FaceCropMargins {
-  double sides = 0.25;
+  double sides = 0.4;
   double top = 0.6;
   double bottom = 0.25;
 };
