@@ -38,6 +38,7 @@ struct SimCameraServer::Impl {
   std::uint32_t streamId = 1;
 
   std::atomic<bool> stop{false};
+  std::atomic<int> clientsConnected{0};  // the camera renders only while someone is streaming
   mutable std::mutex mutex;
   std::condition_variable frameCv;  // a new frame or a render error; also the stop signal
   std::shared_ptr<const devices::RgbdFrame> latest;
@@ -72,6 +73,13 @@ void SimCameraServer::Impl::renderLoop(std::promise<Expected<void>> ready) {
   auto next = Clock::now();
   std::uint64_t sequence = 0;
   while (!stop) {
+    if (clientsConnected.load() == 0) {
+      // Nobody streams: render nothing (a frame costs most of the simulator's CPU) until a client comes.
+      std::unique_lock lock(mutex);
+      frameCv.wait_for(lock, kPollInterval, [this] { return stop.load() || clientsConnected.load() > 0; });
+      next = Clock::now();
+      continue;
+    }
     try {
       const Pose T_B_C = T_B_E() * params.T_E_C;
       const Pose head_pose = T_B_H();
@@ -117,6 +125,17 @@ bool SimCameraServer::Impl::admitClient(devices::TcpSocket& socket, std::size_t 
 }
 
 void SimCameraServer::Impl::serveClient(devices::TcpSocket socket) {
+  struct Connected {
+    Impl& impl;
+    explicit Connected(Impl& i) : impl(i) {
+      ++impl.clientsConnected;
+      std::lock_guard lock(impl.mutex);
+      impl.frameCv.notify_all();  // wakes the render thread
+    }
+    ~Connected() { --impl.clientsConnected; }
+    Connected(const Connected&) = delete;
+    Connected& operator=(const Connected&) = delete;
+  } connected(*this);
   std::vector<std::uint8_t> request(simcam::kRequestSize);
   while (!stop) {
     pollfd p{socket.fd(), POLLIN, 0};

@@ -51,7 +51,8 @@ class SimCameraServer {
   SimCameraServer& operator=(const SimCameraServer&) = delete;
 
   std::uint16_t port() const;
-  /// Frames rendered since start (the newest frame's sequence).
+  /// Frames rendered since start (the newest frame's sequence). The camera renders its stream only while a
+  /// client is connected.
   std::uint64_t framesRendered() const;
   /// The newest frame, if any (for in-process viewers and tests; clients use TCP).
   std::optional<devices::RgbdFrame> latestFrame() const;
