@@ -12,6 +12,28 @@ namespace skinlaser {
 
 namespace {
 constexpr double kTiltStep = 1.0 * std::numbers::pi / 180.0;
+
+/// A region's points and what lies around it: the points of the other selected regions are shared (a
+/// disk may reach over them) when disks cross seams, bounding otherwise, like every unselected point.
+struct RegionPoints {
+  std::vector<SurfacePoint> inside, bounding, shared;
+};
+
+RegionPoints splitAround(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
+                         std::span<const FaceRegion> regions, FaceRegion region, bool disksCrossSeams) {
+  RegionPoints out;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (labels[i] == region) {
+      out.inside.push_back(points[i]);
+    } else if (disksCrossSeams && std::find(regions.begin(), regions.end(), labels[i]) != regions.end()) {
+      out.shared.push_back(points[i]);
+    } else {
+      out.bounding.push_back(points[i]);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
@@ -24,29 +46,43 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   if (!(params.repetitionRate > 0)) return makeError(ErrorCode::InvalidArgument, "shot plan: repetition rate <= 0");
   const double spot = params.layout.spotDiameter;
   ShotPlan plan;
-  std::vector<std::vector<SurfacePoint>> insides;
+  std::vector<std::vector<SurfacePoint>> insides(regions.size());
+  std::vector<std::optional<Expected<RegionShotLayout>>> layouts(regions.size());
+  auto layoutRegion = [&](std::size_t k, std::span<const LayoutShot> placed) {
+    RegionPoints pts = splitAround(points, labels, regions, regions[k], params.disksCrossSeams);
+    RegionSurroundings around;
+    around.bounding = pts.bounding;
+    around.shared = pts.shared;
+    around.placed = placed;
+    layouts[k] = layoutShotsWithin(pts.inside, around, params.layout);
+    insides[k] = std::move(pts.inside);
+  };
+  if (!params.disksCrossSeams) {
+    // Disks inside their own regions do not depend on one another's shots (each region's raster ends at
+    // the seam): the regions are laid out in parallel, the largest first, and the seam check below drops
+    // what the rasters' sampling lets through. The result does not depend on the number of threads.
+    std::vector<std::size_t> count(regions.size(), 0), order(regions.size());
+    for (const FaceRegion label : labels) {
+      const auto it = std::find(regions.begin(), regions.end(), label);
+      if (it != regions.end()) ++count[static_cast<std::size_t>(it - regions.begin())];
+    }
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return count[a] > count[b]; });
+#pragma omp parallel for schedule(dynamic, 1)
+    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(order.size()); ++i) {
+      layoutRegion(order[static_cast<std::size_t>(i)], {});
+    }
+  }
   std::vector<LayoutShot> placed;
-  for (FaceRegion r : regions) {
+  for (std::size_t k = 0; k < regions.size(); ++k) {
+    const FaceRegion r = regions[k];
     RegionPlan rp;
     rp.region = r;
     rp.name = toString(r);
     rp.maxToolSpeed = spot * params.repetitionRate;
-    std::vector<SurfacePoint> inside, bounding, shared;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      if (labels[i] == r) {
-        inside.push_back(points[i]);
-      } else if (params.disksCrossSeams && std::find(regions.begin(), regions.end(), labels[i]) != regions.end()) {
-        shared.push_back(points[i]);
-      } else {
-        bounding.push_back(points[i]);
-      }
-    }
-    RegionSurroundings around;
-    around.bounding = bounding;
-    around.shared = shared;
-    around.placed = placed;
-    auto layout = layoutShotsWithin(inside, around, params.layout);
-    insides.push_back(std::move(inside));
+    // With disks crossing seams, each region keeps clear of the shots of the regions planned before it.
+    if (params.disksCrossSeams) layoutRegion(k, placed);
+    const Expected<RegionShotLayout>& layout = *layouts[k];
     if (!layout) {
       rp.error = Error{layout.error().code, rp.name + ": " + layout.error().message};
       plan.regions.push_back(std::move(rp));

@@ -5,7 +5,9 @@
 // the surface. Every shot gets its tool pose (tool_pose.hpp) and is checked for UR5 reachability, seeded
 // with the previous shot's joints so that consecutive shots stay on one arm branch; an unreachable shot is
 // kept in the plan, marked and counted, never silently dropped. A region that cannot be planned (too
-// small, no normals...) gets an error of its own while the others are planned.
+// small, no normals...) gets an error of its own while the others are planned. With disks inside their
+// own regions (the default) the regions' layouts do not depend on one another and are computed in
+// parallel; with disks crossing seams each region keeps clear of the shots of those planned before it.
 #include <optional>
 #include <span>
 #include <string>
