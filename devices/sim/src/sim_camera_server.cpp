@@ -38,7 +38,6 @@ struct SimCameraServer::Impl {
   std::uint32_t streamId = 1;
 
   std::atomic<bool> stop{false};
-  std::atomic<int> clientsConnected{0};  // the camera renders only while someone is streaming
   mutable std::mutex mutex;
   std::condition_variable frameCv;  // a new frame or a render error; also the stop signal
   std::shared_ptr<const devices::RgbdFrame> latest;
@@ -73,10 +72,10 @@ void SimCameraServer::Impl::renderLoop(std::promise<Expected<void>> ready) {
   auto next = Clock::now();
   std::uint64_t sequence = 0;
   while (!stop) {
-    if (clientsConnected.load() == 0) {
+    if (clients.clientCount() == 0) {
       // Nobody streams: render nothing (a frame costs most of the simulator's CPU) until a client comes.
       std::unique_lock lock(mutex);
-      frameCv.wait_for(lock, kPollInterval, [this] { return stop.load() || clientsConnected.load() > 0; });
+      frameCv.wait_for(lock, kPollInterval, [this] { return stop.load() || clients.clientCount() > 0; });
       next = Clock::now();
       continue;
     }
@@ -125,17 +124,10 @@ bool SimCameraServer::Impl::admitClient(devices::TcpSocket& socket, std::size_t 
 }
 
 void SimCameraServer::Impl::serveClient(devices::TcpSocket socket) {
-  struct Connected {
-    Impl& impl;
-    explicit Connected(Impl& i) : impl(i) {
-      ++impl.clientsConnected;
-      std::lock_guard lock(impl.mutex);
-      impl.frameCv.notify_all();  // wakes the render thread
-    }
-    ~Connected() { --impl.clientsConnected; }
-    Connected(const Connected&) = delete;
-    Connected& operator=(const Connected&) = delete;
-  } connected(*this);
+  {
+    std::lock_guard lock(mutex);
+    frameCv.notify_all();  // wakes the render thread, idle while nobody streams
+  }
   std::vector<std::uint8_t> request(simcam::kRequestSize);
   while (!stop) {
     pollfd p{socket.fd(), POLLIN, 0};
