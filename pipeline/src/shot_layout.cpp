@@ -7,7 +7,6 @@
 #include <memory>
 #include <numbers>
 #include <optional>
-#include <unordered_map>
 
 #include "pipeline/point_index.hpp"
 #include "pipeline/surface_distance.hpp"
@@ -236,9 +235,10 @@ struct Candidate {
 /// row otherwise), then every row is put back in order along it.
 class RowJoiner {
  public:
-  RowJoiner(std::vector<std::vector<LatticeSite>>& rows, double step) : m_rows(rows), m_step(step) {
+  RowJoiner(const RegionRaster& raster, std::vector<std::vector<LatticeSite>>& rows, double step)
+      : m_rows(rows), m_step(step), m_bins(raster, step) {
     for (std::size_t k = 0; k < rows.size(); ++k) {
-      for (const LatticeSite& site : rows[k]) m_hash[key(site.s, site.t)].push_back({site.x, k});
+      for (const LatticeSite& site : rows[k]) add(site, k);
     }
   }
   /// Some site of the rows lies nearer than `within`.
@@ -249,7 +249,7 @@ class RowJoiner {
     const std::size_t row = neighbour ? neighbour->row : 0;
     if (m_rows.empty()) m_rows.emplace_back();
     m_rows[row].push_back(q);
-    m_hash[key(q.s, q.t)].push_back({q.x, row});
+    add(q, row);
   }
   /// Joins a site to the row of a site within three steps; false (nothing done) when there is none.
   bool joinNear(const LatticeSite& q) {
@@ -259,7 +259,7 @@ class RowJoiner {
   }
   /// A row of its own, visited in the order given (a piece of the rim's chain away from the lattice).
   void appendRow(std::vector<LatticeSite> row) {
-    for (const LatticeSite& q : row) m_hash[key(q.s, q.t)].push_back({q.x, m_rows.size()});
+    for (const LatticeSite& q : row) add(q, m_rows.size());
     m_rows.push_back(std::move(row));
     m_ordered.push_back(m_rows.size() - 1);
   }
@@ -279,36 +279,29 @@ class RowJoiner {
     Eigen::Vector3d x;
     std::size_t row;
   };
-  std::int64_t key(double s, double t) const {
-    const auto i = static_cast<std::int64_t>(std::floor(s / m_step));
-    const auto j = static_cast<std::int64_t>(std::floor(t / m_step));
-    return (i << 32) ^ (j & 0xffffffff);
+  void add(const LatticeSite& q, std::size_t row) {
+    m_bins.insert(static_cast<int>(m_placed.size()), q.s, q.t);
+    m_placed.push_back({q.x, row});
   }
-  /// The nearest site within `within` (projected distances never exceed 3D ones: the cells within that
-  /// many steps each way hold every such site).
+  /// The nearest site within `within`.
   const Placed* nearest(const LatticeSite& q, double within) const {
     const Placed* best = nullptr;
     double bestD = within;
-    const int reach = static_cast<int>(std::ceil(within / m_step));
-    for (int di = -reach; di <= reach; ++di) {
-      for (int dj = -reach; dj <= reach; ++dj) {
-        const auto it = m_hash.find(key(q.s + di * m_step, q.t + dj * m_step));
-        if (it == m_hash.end()) continue;
-        for (const Placed& p : it->second) {
-          const double d = (p.x - q.x).norm();
-          if (d < bestD) {
-            bestD = d;
-            best = &p;
-          }
-        }
+    m_bins.forEachNear(q.s, q.t, within, [&](int k) {
+      const Placed& p = m_placed[static_cast<std::size_t>(k)];
+      const double d = (p.x - q.x).norm();
+      if (d < bestD) {
+        bestD = d;
+        best = &p;
       }
-    }
+    });
     return best;
   }
   std::vector<std::vector<LatticeSite>>& m_rows;
   std::vector<std::size_t> m_ordered;
   double m_step;
-  std::unordered_map<std::int64_t, std::vector<Placed>> m_hash;
+  detail::SiteBins m_bins;       ///< indices into m_placed
+  std::vector<Placed> m_placed;  ///< every site of the rows, with its row
 };
 
 /// Puts a site into the row of the site nearest to it (the first row when there is none), next to that
@@ -668,7 +661,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   auto layout = [&](double angle, bool withRim) {
     Oriented o{angle, searchLattice(prepared, withRim ? rimFits : prepared.fits, angle, withRim ? rimPlaced : placed,
                                     disk, params)};
-    RowJoiner rows(o.lattice.rows, step);
+    RowJoiner rows(raster, o.lattice.rows, step);
     if (withRim) {
       // A rim site next to the lattice joins its row; runs of sites away from it are rows of their own.
       for (const std::vector<LatticeSite>& chain : rim) {
