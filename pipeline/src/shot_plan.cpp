@@ -88,7 +88,7 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
       plan.regions.push_back(std::move(rp));
       continue;
     }
-    placed.insert(placed.end(), layout->shots.begin(), layout->shots.end());
+    if (params.disksCrossSeams) placed.insert(placed.end(), layout->shots.begin(), layout->shots.end());
     // Seams: a shot nearer than one spot (along the surface) to a shot of a region planned before goes.
     for (const LayoutShot& s : layout->shots) {
       bool clear = true;
