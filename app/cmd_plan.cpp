@@ -27,6 +27,7 @@ struct PlanOptions {
   double spotMm = 4.0;
   double rateHz = 10.0;
   bool acrossSeams = false;
+  bool paperRoll = false;
   std::string configPath;
   std::string outPath;
 };
@@ -68,6 +69,7 @@ void runPlan(const PlanOptions& options) {
     throw std::runtime_error("plan: --pattern must be s-path or hex, got '" + options.pattern + "'");
   }
   params.disksCrossSeams = options.acrossSeams;
+  params.paperRoll = options.paperRoll;
 
   const std::vector<FaceRegion> requested = parseRegions(options.regions);  // checked before any file is read
   Cloud cloud;
@@ -124,6 +126,9 @@ void registerPlanCommand(CLI::App& app) {
   cmd->add_option("--rate-hz", options->rateHz, "Pulse repetition rate, Hz")->capture_default_str();
   cmd->add_flag("--across-seams", options->acrossSeams,
                 "Let disks reach over a seam into another selected region (never off the selection)");
+  cmd->add_flag("--paper-roll", options->paperRoll,
+                "Keep the paper's tool roll about the beam at every shot, even where the TOF sensors would then read "
+                "outside the operation zone (the laser would not fire there)");
   cmd->add_option("--config", options->configPath, "Cell configuration (TOML); default: the built-in cell");
   cmd->add_option("--out", options->outPath, "plan.json to write")->required();
   cmd->callback([options] { runPlan(*options); });

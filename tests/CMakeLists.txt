@@ -197,7 +197,7 @@ laser_add_test(coverage_test
   SOURCES unit/coverage_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(safety_zone_test
-  SOURCES unit/safety_zone_test.cpp
+  SOURCES unit/safety_zone_test.cpp unit/shot_roll_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(tool_pose_test
   SOURCES unit/tool_pose_test.cpp

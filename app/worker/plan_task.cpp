@@ -39,7 +39,11 @@ Expected<PlannedRegions> planRegions(std::span<const SurfacePoint> points, std::
     }
   }
   out.plan = std::move(*plan);
-  annotateShotZones(out.plan, points, params.config.endEffector.tof, params.config.safety);
+  if (params.paperRoll) {
+    annotateShotZones(out.plan, points, params.config.endEffector.tof, params.config.safety);
+  } else {
+    rollShotsIntoOperationZone(out.plan, points, params.config.endEffector.tof, params.config.safety);
+  }
   bool any = false;
   for (const RegionPlan& r : out.plan.regions) any = any || !r.error;
   if (!any) return makeError(ErrorCode::Degenerate, "plan: no region could be planned");
@@ -55,9 +59,9 @@ std::vector<std::string> describePlan(const PlannedRegions& planned, const Laser
     } else {
       std::snprintf(line, sizeof line,
                     "%-12s %5zu shots  Phi %5.1f %%  overlap %.2f %%  unreachable %zu  outside the TOF operation zone "
-                    "%zu  %.1f s",
+                    "%zu (%zu turned about the beam)  %.1f s",
                     r.name.c_str(), r.shots.size(), 100 * r.coverage.coveredFraction, 100 * r.coverage.overlapFraction,
-                    r.unreachable, r.outsideOperationZone, r.treatmentTime);
+                    r.unreachable, r.outsideOperationZone, r.rolled, r.treatmentTime);
     }
     lines.emplace_back(line);
   }

@@ -20,6 +20,8 @@ struct PlanTaskParams {
   LaserParams laser;  ///< validated against config.laser.limits before planning
   ShotPattern pattern = ShotPattern::Hex;
   bool disksCrossSeams = false;
+  /// Keep the paper's roll about the beam (no turn into the TOF operation zone: shot_zones.hpp).
+  bool paperRoll = false;
   std::vector<FaceRegion> regions;    ///< to plan, in this order
   std::string source;                 ///< what the cloud came from (plan.json's "source")
   std::optional<Pose> T_B_C_frontal;  ///< the scan's frontal camera: the paper's S-paths are planned in its view

@@ -54,6 +54,7 @@ Expected<RegionPlan> regionFromJson(const json& j) {
   if (const auto e = j.find("error"); e != j.end() && e->is_string()) r.error = Error{ErrorCode::Degenerate, *e};
   r.unreachable = j.value("unreachable", std::size_t{0});
   r.tilted = j.value("tilted", std::size_t{0});
+  r.rolled = j.value("rolled", std::size_t{0});
   r.droppedAtSeams = j.value("dropped_at_seams", std::size_t{0});
   r.outsideOperationZone = j.value("outside_operation_zone", std::size_t{0});
   r.pathLength = j.value("path_length", 0.0);
@@ -85,6 +86,7 @@ Expected<RegionPlan> regionFromJson(const json& j) {
     }
     shot.row = s.value("row", 0);
     shot.beamTilt = s.value("beam_tilt", 0.0);
+    shot.beamRoll = s.value("beam_roll", 0.0);
     if (const auto z = s.find("tof_zone"); z != s.end() && z->is_string()) {
       shot.tofZone = parseSafetyZone(z->get<std::string>());
       if (!shot.tofZone)
@@ -139,7 +141,8 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
                    {"ur_pose", json::array({s.pose.ur.v[0], s.pose.ur.v[1], s.pose.ur.v[2], s.pose.ur.v[3],
                                             s.pose.ur.v[4], s.pose.ur.v[5]})},
                    {"row", s.row},
-                   {"beam_tilt", s.beamTilt}};
+                   {"beam_tilt", s.beamTilt},
+                   {"beam_roll", s.beamRoll}};
       if (s.joints) {
         json q = json::array();
         for (double v : *s.joints) q.push_back(v);
@@ -166,6 +169,7 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
                    {"shot_count", r.shots.size()},
                    {"unreachable", r.unreachable},
                    {"tilted", r.tilted},
+                   {"rolled", r.rolled},
                    {"dropped_at_seams", r.droppedAtSeams},
                    {"outside_operation_zone", r.outsideOperationZone},
                    {"path_length", r.pathLength},

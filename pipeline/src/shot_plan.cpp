@@ -134,8 +134,8 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
         if (!q) {
           const Eigen::Vector3d u = shot.normal.unitOrthogonal(), v = shot.normal.cross(u);
           for (double tilt = kTiltStep; tilt <= params.maxBeamTilt + 1e-12 && !q; tilt += kTiltStep) {
-            for (int k = 0; k < 8 && !q; ++k) {
-              const double phi = 2 * std::numbers::pi * k / 8;
+            for (int j = 0; j < 8 && !q; ++j) {
+              const double phi = 2 * std::numbers::pi * j / 8;
               const Eigen::Vector3d n =
                   std::cos(tilt) * shot.normal + std::sin(tilt) * (std::cos(phi) * u + std::sin(phi) * v);
               auto pose = toolPoseForShot(shot.position, n, params.tool);

@@ -50,6 +50,10 @@ class Planner {
     lp.acceleration = m_p.toolAcceleration;
     auto move = planLinearMove(from, to, start, lp);
     if (!move) return makeError(move.error().code, what + ": " + move.error().message);
+    // The line may pass nearer a singularity than its target may sit: the driver checks each target
+    // before it sends movel.
+    if (auto target = checkReachable(to, move->end, lp.limits, m_p.targetMargins, lp.dh); !target)
+      return makeError(target.error().code, what + ": target: " + target.error().message);
     MotionStep step;
     step.kind = MotionStep::Kind::Linear;
     step.q = move->end;
@@ -110,10 +114,13 @@ class Planner {
     const Eigen::Quaterniond ra(a.pose.T_B_E.linear());
     Eigen::Quaterniond rb(b.pose.T_B_E.linear());
     if (ra.dot(rb) < 0) rb.coeffs() = -rb.coeffs();
-    const double theta = ra.angularDistance(rb);
+    // The turn, about an axis fixed in the flange (slerp): the focal point swings on a circle round that
+    // axis, as far out as its distance from the axis (none for a turn about the beam itself).
+    const Eigen::AngleAxisd turn(ra.conjugate() * rb);
+    const double theta = turn.angle(), swing = pL.cross(turn.axis()).norm();
     int pieces = 1;
-    if (pL.norm() > m_p.focalTolerance && theta > 0) {
-      const double perPiece = 2 * std::acos(1 - m_p.focalTolerance / pL.norm());
+    if (swing > m_p.focalTolerance && theta > 0) {
+      const double perPiece = 2 * std::acos(1 - m_p.focalTolerance / swing);
       pieces = std::clamp(static_cast<int>(std::ceil(theta / perPiece)), 1, 64);
     }
     const Eigen::Vector3d fa = a.pose.T_B_E * pL, fb = b.pose.T_B_E * pL;

@@ -102,6 +102,32 @@ void ShotZones(benchmark::State& state) {
 }
 BENCHMARK(ShotZones)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// The zones with the tool turned about the beam where the paper's roll leaves a shot outside the operation
+/// zone (what the worker's plan task does), from the paper's poses each time.
+void ShotZonesWithRoll(benchmark::State& state) {
+  const Labelled& l = labelled(test::kSeatedHeadDensity);
+  const CellConfig config = defaultCellConfig();
+  const ShotPlan paper = hexPlan();
+  ShotPlan plan;
+  std::size_t rolled = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    plan = paper;
+    state.ResumeTiming();
+    rollShotsIntoOperationZone(plan, l.head.points, config.endEffector.tof, config.safety);
+    rolled = 0;
+    for (const RegionPlan& r : plan.regions) rolled += r.rolled;
+    benchmark::DoNotOptimize(rolled);
+  }
+  ShotPlan before = paper;
+  annotateShotZones(before, l.head.points, config.endEffector.tof, config.safety);
+  state.counters["shots"] = static_cast<double>(shotCount(plan, true));
+  state.counters["outside_paper_roll"] = static_cast<double>(shotsOutsideOperationZone(before));
+  state.counters["outside"] = static_cast<double>(shotsOutsideOperationZone(plan));
+  state.counters["rolled"] = static_cast<double>(rolled);
+}
+BENCHMARK(ShotZonesWithRoll)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 /// The same readings with every point tested for every ray (castTofRays per shot), for the ratio.
 void ShotZonesEveryPoint(benchmark::State& state) {
   const Labelled& l = labelled(test::kSeatedHeadDensity);

@@ -266,6 +266,24 @@ TEST(TreatmentMotion, APlanWithoutReachableShotsIsRefused) {
 namespace skinlaser {
 namespace {
 
+/// A region "nose" with a shot at each flange pose, its focus `pL` out, each reached from the one before
+/// (the first from `q`).
+Expected<RegionPlan> noseShotsAt(std::initializer_list<Pose> flanges, const Eigen::Vector3d& pL, Joints q) {
+  RegionPlan r;
+  r.name = "nose";
+  for (const Pose& E : flanges) {
+    PlannedShot s;
+    s.pose.T_B_E = E;
+    auto j = checkReachable(E, q);
+    if (!j) return tl::unexpected(j.error());
+    s.joints = q = *j;
+    s.position = E * pL;
+    s.normal = -E.linear().col(2);
+    r.shots.push_back(s);
+  }
+  return r;
+}
+
 TEST(TreatmentMotion, TheLasersFocusKeepsToTheChordWhereTheToolTurns) {
   // Two shots 4 mm apart on skin that turns by 30 degrees (the side of the nose): with the focus 175 mm
   // out of the flange one straight flange move would swing it 6 mm off the chord between the shots.
@@ -279,20 +297,9 @@ TEST(TreatmentMotion, TheLasersFocusKeepsToTheChordWhereTheToolTurns) {
   const Eigen::Vector3d f0 = E0 * pL, f1 = f0 + E0.linear() * Eigen::Vector3d(0, 0.004, 0);
   E1.translation() = f1 - E1.linear() * pL;
   ShotPlan plan;
-  RegionPlan r;
-  r.name = "nose";
-  for (const Pose& E : {E0, E1}) {
-    PlannedShot s;
-    s.pose.T_B_E = E;
-    auto j = checkReachable(E, q);
-    ASSERT_TRUE(j) << j.error().message;
-    s.joints = *j;
-    q = *j;
-    s.position = E * pL;
-    s.normal = -E.linear().col(2);
-    r.shots.push_back(s);
-  }
-  plan.regions.push_back(r);
+  auto nose = noseShotsAt({E0, E1}, pL, q);
+  ASSERT_TRUE(nose) << nose.error().message;
+  plan.regions.push_back(*nose);
   auto motion = planTreatmentMotion(plan, kStart, params);
   ASSERT_TRUE(motion) << motion.error().message;
   EXPECT_EQ(motion->split, 1u);
@@ -322,6 +329,63 @@ TEST(TreatmentMotion, TheLasersFocusKeepsToTheChordWhereTheToolTurns) {
   auto plain = planTreatmentMotion(plan, kStart);
   ASSERT_TRUE(plain);
   EXPECT_EQ(plain->split, 0u);
+}
+
+TEST(TreatmentMotion, ATurnAboutTheBeamLeavesTheFocusOnTheChordInOneMove) {
+  // Two shots 4 mm apart, the second turned 40 degrees about the beam (a roll that moves a TOF sensor off
+  // the nose's ridge): the focus stays on the beam's axis, so no piece is needed.
+  TreatmentMotionParams params;
+  params.T_E_L = makePose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 0.175});
+  const Eigen::Vector3d pL = params.T_E_L.translation();
+  const Pose E0 = forwardKinematics(kStart);
+  Pose E1 = rotatedAboutTool(E0, Eigen::Vector3d::UnitZ(), 40.0 * M_PI / 180);
+  E1.translation() = E0.translation() + E0.linear() * Eigen::Vector3d(0.004, 0, 0);
+  ShotPlan plan;
+  auto nose = noseShotsAt({E0, E1}, pL, kStart);
+  ASSERT_TRUE(nose) << nose.error().message;
+  plan.regions.push_back(*nose);
+  auto motion = planTreatmentMotion(plan, kStart, params);
+  ASSERT_TRUE(motion) << motion.error().message;
+  EXPECT_EQ(motion->split, 0u);
+  EXPECT_EQ(motion->hops, 0u);
+  std::size_t last = 0;
+  for (std::size_t i = 0; i < motion->steps.size(); ++i) {
+    if (motion->steps[i].shot == std::optional<std::size_t>(1)) last = i;
+  }
+  ASSERT_GT(last, 0u);
+  EXPECT_EQ(motion->steps[last - 1].shot, std::optional<std::size_t>(0));  // one move from shot 1 to shot 2
+  const Pose a = motion->steps[last - 1].T_B_E, b = motion->steps[last].T_B_E;
+  const Eigen::Quaterniond ra(a.linear()), rb(b.linear());
+  const Eigen::Vector3d f0 = E0 * pL, f1 = E1 * pL;
+  double worst = 0;
+  for (int k = 0; k <= 50; ++k) {
+    const double t = k / 50.0;
+    const Eigen::Vector3d focus =
+        a.translation() + t * (b.translation() - a.translation()) + ra.slerp(t, rb).toRotationMatrix() * pL;
+    worst = std::max(worst, (focus - (f0 + t * (f1 - f0))).norm());
+  }
+  EXPECT_LE(worst, 1e-9);
+}
+
+TEST(TreatmentMotion, AMoveWhoseTargetTheDriverWouldRefuseIsRefusedBeforeAnythingMoves) {
+  // The driver refuses a movel target nearer a singularity than its margins (UrRobot::moveL); the plan's
+  // straight moves are held to the same margins at their targets, though a line may pass nearer. Here the
+  // target margin asks for a wrist the shot has on none of its arm branches (|sin q5| = 0.30 on this one,
+  // 0.99 on the one the approach takes): with the default margins the same plan passes.
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "forehead";
+  Joints q = kStart;
+  q[4] = -0.3;
+  r.shots = {shotAt(q)};
+  plan.regions.push_back(r);
+  ASSERT_TRUE(planTreatmentMotion(plan, kStart));
+  TreatmentMotionParams params;
+  params.targetMargins.wrist = 0.995;
+  auto motion = planTreatmentMotion(plan, kStart, params);
+  ASSERT_FALSE(motion);
+  // Every approach tried failed; the message gives the first one's reason.
+  EXPECT_NE(motion.error().message.find("forehead: approach of shot 1"), std::string::npos) << motion.error().message;
 }
 
 }  // namespace

@@ -47,6 +47,9 @@ struct PlannedShot {
   std::optional<Joints> joints;  ///< empty when unreachable
   std::string unreachable;       ///< why, when unreachable
   double beamTilt = 0;           ///< rad, the beam's angle off the normal (0 unless that was unreachable)
+  /// rad, the tool's turn about its beam from the paper's pose (0 unless the TOF sensors needed it to see
+  /// the skin inside the operation zone: rollShotsIntoOperationZone, shot_zones.hpp)
+  double beamRoll = 0;
   int row = 0;
   /// The zone the tool's TOF sensors would read at this pose over the planned cloud (annotateShotZones,
   /// shot_zones.hpp); empty until predicted. Anything but Operation means the laser would be inhibited.
@@ -62,6 +65,7 @@ struct RegionPlan {
   std::size_t tilted = 0;                ///< shots reachable only with the beam tilted off the normal
   std::size_t droppedAtSeams = 0;        ///< shots removed because a neighbouring region's shot was nearer than a spot
   std::size_t outsideOperationZone = 0;  ///< reachable shots whose predicted TOF zone is not Operation
+  std::size_t rolled = 0;                ///< shots turned about the beam from the paper's pose (beamRoll != 0)
   CoverageResult coverage;               ///< of this region's points by the plan's shots
   double pathLength = 0;                 ///< m, along the shots in order
   double maxToolSpeed = 0;               ///< m/s, spot * repetition rate

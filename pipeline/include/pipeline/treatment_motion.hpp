@@ -6,7 +6,9 @@
 //     acceleration keep every joint inside its limits (linear_move.hpp; slower than the laser's pace
 //     where the wrist must turn fast). The flange moves straight; where the tool turns between two shots
 //     the move is split into pieces so that the laser's focal point keeps within `focalTolerance` of the
-//     chord between the shots (a 20 degree turn would swing it 2.7 mm off with the focus 175 mm out);
+//     chord between the shots (a 20 degree turn would swing it 2.7 mm off with the focus 175 mm out; a turn
+//     about the beam, which leaves the focus where it is, needs no pieces); every piece's target clears
+//     the singularity margins the driver checks targets against;
 //   - where the straight line between two shots cannot be followed (it passes a singularity or a joint
 //     would change branch), a hop: back out along the normal, a joint move to the next shot's approach
 //     pose, straight down again;
@@ -39,6 +41,7 @@ struct TreatmentMotionParams {
   Pose T_E_L = Pose::Identity();       ///< the laser's focal frame in the flange (EndEffectorConfig::T_E_L)
   double focalTolerance = 0.5e-3;      ///< m the focal point may leave the chord between two shots
   SingularityMargins approachMargins;  ///< for the approach poses, as for a shot pose
+  SingularityMargins targetMargins;    ///< for every straight move's target, as the driver checks it (UrRobot::moveL)
 };
 
 struct MotionStep {
