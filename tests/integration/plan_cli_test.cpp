@@ -12,10 +12,12 @@
 #include <string>
 
 #include "pipeline/cell_config.hpp"
+#include "pipeline/cell_plan_params.hpp"
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/image.hpp"
 #include "pipeline/plan_json.hpp"
 #include "pipeline/scan_frontal.hpp"
+#include "pipeline/tool_pose.hpp"
 #include "pipeline/ur_pose.hpp"
 #include "run_cli.hpp"
 #include "seated_head.hpp"
@@ -135,6 +137,40 @@ TEST(PlanCli, SegmentsAScanAndPlansTwoRegions) {
       EXPECT_LT((shot.pose.T_B_E.translation() - shot.pose.ur.position()).norm(), 1e-12);
     }
   }
+  // The tool is turned about its beam where the TOF sensors would read outside the operation zone at the
+  // paper's roll; --paper-roll keeps that roll. On the nose it matters: the turned plan leaves fewer shots
+  // outside the zone, and each turned shot's pose is the paper's turned about the beam by its beam_roll.
+  const std::string paperPath = kOut + "/plan_paper_roll.json";
+  const RunResult paper = run("plan --scan " + scanDir() + " --regions nose --paper-roll --out " + paperPath);
+  ASSERT_EQ(paper.status, 0) << paper.output;
+  const nlohmann::json p = readJson(paperPath);
+  ASSERT_FALSE(p.is_discarded());
+  const nlohmann::json& paperNose = p["regions"][0];
+  const nlohmann::json& nose = j["regions"][1];
+  EXPECT_EQ(paperNose["rolled"].get<std::size_t>(), 0u);
+  for (const auto& s : paperNose["shots"]) EXPECT_EQ(s["beam_roll"].get<double>(), 0.0);
+  EXPECT_GT(paperNose["outside_operation_zone"].get<std::size_t>(), 5u);
+  EXPECT_LT(nose["outside_operation_zone"].get<std::size_t>(), paperNose["outside_operation_zone"].get<std::size_t>());
+  EXPECT_GT(nose["rolled"].get<std::size_t>(), 0u);
+  const ToolPoseParams tool =
+      shotPlanParamsFor(defaultCellConfig(), defaultCellConfig().laser.defaults, ShotPattern::Hex).tool;
+  std::size_t rolled = 0;
+  for (const auto& s : nose["shots"]) {
+    const double roll = s["beam_roll"].get<double>();
+    rolled += roll != 0.0;
+    if (s["beam_tilt"].get<double>() != 0.0) continue;
+    const Eigen::Vector3d x(s["position"][0], s["position"][1], s["position"][2]);
+    const Eigen::Vector3d n(s["normal"][0], s["normal"][1], s["normal"][2]);
+    auto paperPose = toolPoseForShot(x, n, tool);
+    ASSERT_TRUE(paperPose);
+    UrPose ur;
+    for (std::size_t k = 0; k < 6; ++k) ur.v[k] = s["ur_pose"][k].get<double>();
+    const Eigen::Matrix3d R = (fromUrPose(ur) * T_E_L).linear(), R0 = paperPose->T_B_L.linear();
+    EXPECT_NEAR(R.col(2).dot(R0.col(2)), 1.0, 1e-9);
+    EXPECT_NEAR(std::atan2(R0.col(0).cross(R.col(0)).dot(R0.col(2)), R0.col(0).dot(R.col(0))), roll, 1e-6);
+  }
+  EXPECT_EQ(rolled, nose["rolled"].get<std::size_t>());
+
   const std::string png = kOut + "/plan_over_regions.png";
   std::filesystem::remove(png);
   const RunResult snap =
