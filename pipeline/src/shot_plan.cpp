@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pipeline/surface_distance.hpp"
+#include "spacing_grid.hpp"
 
 namespace skinlaser {
 
@@ -49,13 +50,19 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   std::vector<std::vector<SurfacePoint>> insides(regions.size());
   std::vector<std::optional<Expected<RegionShotLayout>>> layouts(regions.size());
   auto layoutRegion = [&](std::size_t k, std::span<const LayoutShot> placed) {
-    RegionPoints pts = splitAround(points, labels, regions, regions[k], params.disksCrossSeams);
-    RegionSurroundings around;
-    around.bounding = pts.bounding;
-    around.shared = pts.shared;
-    around.placed = placed;
-    layouts[k] = layoutShotsWithin(pts.inside, around, params.layout);
-    insides[k] = std::move(pts.inside);
+    // Nothing may leave the parallel loop below: running out of memory fails this region, not the program.
+    try {
+      RegionPoints pts = splitAround(points, labels, regions, regions[k], params.disksCrossSeams);
+      RegionSurroundings around;
+      around.bounding = pts.bounding;
+      around.shared = pts.shared;
+      around.placed = placed;
+      layouts[k] = layoutShotsWithin(pts.inside, around, params.layout);
+      insides[k] = std::move(pts.inside);
+    } catch (const std::exception& e) {
+      layouts[k] = makeError(ErrorCode::Degenerate, std::string("layout failed: ") + e.what());
+      insides[k].clear();
+    }
   };
   if (!params.disksCrossSeams) {
     // Disks inside their own regions do not depend on one another's shots (each region's raster ends at
@@ -74,6 +81,10 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
     }
   }
   std::vector<LayoutShot> placed;
+  // The shots of the regions planned so far, hashed: only a shot with one of them within reach is compared
+  // along the surface.
+  const double seamReach = std::sqrt(1.1) * spot;
+  detail::SpacingGrid planned(seamReach);
   for (std::size_t k = 0; k < regions.size(); ++k) {
     const FaceRegion r = regions[k];
     RegionPlan rp;
@@ -92,15 +103,17 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
     // Seams: a shot nearer than one spot (along the surface) to a shot of a region planned before goes.
     for (const LayoutShot& s : layout->shots) {
       bool clear = true;
-      for (const RegionPlan& other : plan.regions) {
-        for (const PlannedShot& o : other.shots) {
-          if ((o.position - s.position).squaredNorm() < 1.1 * spot * spot &&
-              surfaceDistance(o.position, o.normal, s.position, s.normal) < spot * (1 - 1e-6)) {
-            clear = false;
-            break;
+      if (planned.anyWithin(s.position, seamReach)) {
+        for (const RegionPlan& other : plan.regions) {
+          for (const PlannedShot& o : other.shots) {
+            if ((o.position - s.position).squaredNorm() < seamReach * seamReach &&
+                surfaceDistance(o.position, o.normal, s.position, s.normal) < spot * (1 - 1e-6)) {
+              clear = false;
+              break;
+            }
           }
+          if (!clear) break;
         }
-        if (!clear) break;
       }
       if (!clear) {
         ++rp.droppedAtSeams;
@@ -162,6 +175,7 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
     for (std::size_t i = 1; i < rp.shots.size(); ++i) {
       rp.pathLength += (rp.shots[i].position - rp.shots[i - 1].position).norm();
     }
+    for (const PlannedShot& shot : rp.shots) planned.insert(shot.position);
     rp.treatmentTime = static_cast<double>(rp.shots.size()) / params.repetitionRate;
     plan.regions.push_back(std::move(rp));
   }
