@@ -13,6 +13,7 @@
 #include "pipeline/face_landmarks.hpp"
 #include "pipeline/mesh.hpp"
 #include "pipeline/shot_plan.hpp"
+#include "pipeline/shot_zones.hpp"
 #include "render/camera.hpp"
 #include "render/drawables.hpp"
 #include "render/offscreen_target.hpp"
@@ -122,6 +123,24 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
   EXPECT_LT(hex->coverage.overlapFraction, 1e-4);
   EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
   EXPECT_GT(hex->coverage.coveredFraction, 0.7);  // measured 0.718
+
+  // The TOF sensors over the head at each shot: turned about the beam where the paper's roll would leave
+  // them outside the operation zone (the laser would not fire there).
+  ShotPlan paperRoll = *hex;
+  annotateShotZones(paperRoll, points, config.endEffector.tof, config.safety);
+  rollShotsIntoOperationZone(*hex, points, config.endEffector.tof, config.safety);
+  for (std::size_t i = 0; i < 7; ++i) {
+    const RegionPlan& h = hex->regions[i];
+    std::cout << "Lee Perry-Smith " << h.name << ": outside the TOF operation zone " << h.outsideOperationZone << " of "
+              << h.shots.size() << " (paper's roll: " << paperRoll.regions[i].outsideOperationZone << "), turned "
+              << h.rolled << "\n";
+    EXPECT_EQ(h.unreachable, 0u) << h.name;
+    EXPECT_LE(h.outsideOperationZone, paperRoll.regions[i].outsideOperationZone) << h.name;
+  }
+  const std::size_t outside = shotsOutsideOperationZone(*hex), outsidePaper = shotsOutsideOperationZone(paperRoll);
+  std::cout << "Lee Perry-Smith all seven: outside the TOF operation zone " << outside << " of "
+            << shotCount(*hex, false) << " (paper's roll: " << outsidePaper << ")\n";
+  EXPECT_LT(outside, outsidePaper);
 
   // For a look: the cloud in the head's frame, grey outside the regions, a colour per region.
   const std::array<Rgb, 8> colours = {Rgb{120, 120, 120}, Rgb{230, 80, 80},  Rgb{240, 160, 60},  Rgb{80, 160, 230},
