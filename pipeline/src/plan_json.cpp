@@ -47,6 +47,37 @@ CoverageResult coverageFromJson(const json& j) {
   return c;
 }
 
+/// Throws json::exception where a field has the wrong type (the caller names the shot).
+Expected<PlannedShot> shotFromJson(const json& s, const std::string& where) {
+  PlannedShot shot;
+  if (!s.is_object() || !readVec(s.value("position", json()), shot.position) ||
+      !readVec(s.value("normal", json()), shot.normal) || !(shot.normal.norm() > 0.5))
+    return makeError(ErrorCode::FileCorrupt, where + ": position or normal missing or not finite");
+  shot.normal.normalize();
+  const json pose = s.value("ur_pose", json());
+  if (pose.is_array() && pose.size() == 6) {
+    for (std::size_t k = 0; k < 6; ++k) shot.pose.ur.v[k] = pose[k].is_number() ? pose[k].get<double>() : NAN;
+    shot.pose.T_B_E = fromUrPose(shot.pose.ur);
+  }
+  const json q = s.value("joints", json());
+  if (q.is_array() && q.size() == 6) {
+    Joints joints{};
+    for (std::size_t k = 0; k < 6; ++k) joints[k] = q[k].is_number() ? q[k].get<double>() : NAN;
+    shot.joints = joints;
+  } else {
+    shot.unreachable = s.value("unreachable", std::string("unreachable"));
+  }
+  shot.row = s.value("row", 0);
+  shot.beamTilt = s.value("beam_tilt", 0.0);
+  shot.beamRoll = s.value("beam_roll", 0.0);
+  if (const auto z = s.find("tof_zone"); z != s.end() && z->is_string()) {
+    shot.tofZone = parseSafetyZone(z->get<std::string>());
+    if (!shot.tofZone)
+      return makeError(ErrorCode::FileCorrupt, where + ": unknown tof_zone '" + z->get<std::string>() + "'");
+  }
+  return shot;
+}
+
 Expected<RegionPlan> regionFromJson(const json& j) {
   RegionPlan r;
   r.name = j.value("name", std::string());
@@ -65,49 +96,19 @@ Expected<RegionPlan> regionFromJson(const json& j) {
   if (shots == j.end() || !shots->is_array())
     return makeError(ErrorCode::FileCorrupt, "region '" + r.name + "' has no shots array");
   for (const json& s : *shots) {
-    PlannedShot shot;
     const std::string where = "region '" + r.name + "' shot " + std::to_string(r.shots.size() + 1);
-    if (!s.is_object() || !readVec(s.value("position", json()), shot.position) ||
-        !readVec(s.value("normal", json()), shot.normal) || !(shot.normal.norm() > 0.5))
-      return makeError(ErrorCode::FileCorrupt, where + ": position or normal missing or not finite");
-    shot.normal.normalize();
-    const json pose = s.value("ur_pose", json());
-    if (pose.is_array() && pose.size() == 6) {
-      for (std::size_t k = 0; k < 6; ++k) shot.pose.ur.v[k] = pose[k].is_number() ? pose[k].get<double>() : NAN;
-      shot.pose.T_B_E = fromUrPose(shot.pose.ur);
+    try {  // a field of the wrong type: the error names the shot
+      auto shot = shotFromJson(s, where);
+      if (!shot) return tl::unexpected(shot.error());
+      r.shots.push_back(std::move(*shot));
+    } catch (const json::exception& e) {
+      return makeError(ErrorCode::FileCorrupt, where + ": " + e.what());
     }
-    const json q = s.value("joints", json());
-    if (q.is_array() && q.size() == 6) {
-      Joints joints{};
-      for (std::size_t k = 0; k < 6; ++k) joints[k] = q[k].is_number() ? q[k].get<double>() : NAN;
-      shot.joints = joints;
-    } else {
-      shot.unreachable = s.value("unreachable", std::string("unreachable"));
-    }
-    shot.row = s.value("row", 0);
-    shot.beamTilt = s.value("beam_tilt", 0.0);
-    shot.beamRoll = s.value("beam_roll", 0.0);
-    if (const auto z = s.find("tof_zone"); z != s.end() && z->is_string()) {
-      shot.tofZone = parseSafetyZone(z->get<std::string>());
-      if (!shot.tofZone)
-        return makeError(ErrorCode::FileCorrupt, where + ": unknown tof_zone '" + z->get<std::string>() + "'");
-    }
-    r.shots.push_back(std::move(shot));
   }
   return r;
 }
 
-}  // namespace
-
-Expected<PlanFile> readPlanJson(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return makeError(ErrorCode::FileNotFound, "cannot open " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  const json root = json::parse(text.str(), nullptr, false);
-  if (root.is_discarded()) return makeError(ErrorCode::FileCorrupt, path + ": not JSON (empty or truncated?)");
-  if (!root.is_object() || root.value("format", std::string()) != "skinlaser-plan")
-    return makeError(ErrorCode::FileCorrupt, path + ": not a skinlaser-plan file");
+Expected<PlanFile> planFromJson(const json& root, const std::string& path) {
   PlanFile out;
   const std::string pattern = root.value("pattern", std::string("hex"));
   out.info.pattern = pattern == "s-path" ? ShotPattern::SPath : ShotPattern::Hex;
@@ -128,6 +129,25 @@ Expected<PlanFile> readPlanJson(const std::string& path) {
     out.plan.regions.push_back(std::move(*r));
   }
   return out;
+}
+
+}  // namespace
+
+Expected<PlanFile> readPlanJson(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return makeError(ErrorCode::FileNotFound, "cannot open " + path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const json root = json::parse(text.str(), nullptr, false);
+  if (root.is_discarded()) return makeError(ErrorCode::FileCorrupt, path + ": not JSON (empty or truncated?)");
+  if (!root.is_object() || root.value("format", std::string()) != "skinlaser-plan")
+    return makeError(ErrorCode::FileCorrupt, path + ": not a skinlaser-plan file");
+  // A field of the wrong type (a string where a number belongs) throws from value(): named, not passed on.
+  try {
+    return planFromJson(root, path);
+  } catch (const json::exception& e) {
+    return makeError(ErrorCode::FileCorrupt, path + ": " + e.what());
+  }
 }
 
 std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {

@@ -66,11 +66,14 @@ void rollRegion(RegionPlan& region, const TofRayCaster& caster, const std::array
     const Pose T_L_E = s.pose.T_B_L.inverse() * s.pose.T_B_E;
     const Joints seed = previousJoints.value_or(*s.joints);
     bool moved = false, inZone = false;
+    std::optional<SafetyZone> ownZone;  // at the pose the shot has, once cast
     for (const double roll : params.step > 0 ? rollsAround(previousRoll, params.step) : std::vector<double>{}) {
       const Pose T_B_L = T_B_L0 * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ());
       const Pose T_B_E = T_B_L * T_L_E;
-      if (zoneAt(caster, T_B_E, tof, safety) != SafetyZone::Operation) continue;
       const bool samePose = std::abs(wrapToPi(roll - s.beamRoll)) < 1e-9;
+      const SafetyZone zone = zoneAt(caster, T_B_E, tof, safety);
+      if (samePose) ownZone = zone;
+      if (zone != SafetyZone::Operation) continue;
       if (samePose && !previousMoved) {  // the pose it has, reached from the shot before as planned
         inZone = true;
         break;
@@ -89,7 +92,7 @@ void rollRegion(RegionPlan& region, const TofRayCaster& caster, const std::array
       inZone = moved = true;
       break;
     }
-    s.tofZone = inZone ? SafetyZone::Operation : zoneAt(caster, s.pose.T_B_E, tof, safety);
+    s.tofZone = inZone ? SafetyZone::Operation : ownZone ? *ownZone : zoneAt(caster, s.pose.T_B_E, tof, safety);
     previousRoll = s.beamRoll;
     previousJoints = s.joints;
     previousMoved = moved;

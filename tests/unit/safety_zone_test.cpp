@@ -5,8 +5,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <vector>
 
@@ -201,6 +203,50 @@ TEST(SafetyZone, EveryReachableShotOfAPlanGetsItsZoneAndItSurvivesPlanJson) {
   EXPECT_EQ(read[1].tofZone, SafetyZone::Near);
   EXPECT_FALSE(read[3].tofZone);
   EXPECT_EQ(back->plan.regions[0].outsideOperationZone, 2u);
+}
+
+TEST(SafetyZone, APlanWhoseShotHasAFieldOfTheWrongTypeIsRefusedNamingTheShot) {
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "nose";
+  for (int i = 0; i < 3; ++i) {
+    PlannedShot s;
+    s.position = Eigen::Vector3d(0.001 * i, 0, 0.175);
+    s.normal = -Eigen::Vector3d::UnitZ();
+    s.beamRoll = 0.1 * i;
+    r.shots.push_back(s);
+  }
+  plan.regions.push_back(r);
+  PlanJsonInfo info;
+  info.spotDiameter = 0.004;
+  nlohmann::json j = nlohmann::json::parse(planToJson(plan, info));
+  const std::string path = (std::filesystem::temp_directory_path() / "skinlaser_wrong_type_plan.json").string();
+  auto readBack = [&](const nlohmann::json& text) {
+    std::ofstream(path) << text.dump();
+    auto back = readPlanJson(path);
+    std::filesystem::remove(path);
+    return back;
+  };
+  auto good = readBack(j);
+  ASSERT_TRUE(good) << good.error().message;
+  EXPECT_DOUBLE_EQ(good->plan.regions[0].shots[2].beamRoll, 0.2);
+  j["regions"][0]["shots"][1]["beam_roll"] = "0.1";
+  auto bad = readBack(j);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::FileCorrupt);
+  EXPECT_NE(bad.error().message.find("region 'nose' shot 2"), std::string::npos) << bad.error().message;
+  // The same at a region's or the plan's own fields.
+  j["regions"][0]["shots"][1]["beam_roll"] = 0.1;
+  j["regions"][0]["rolled"] = "two";
+  bad = readBack(j);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::FileCorrupt);
+  EXPECT_NE(bad.error().message.find(path), std::string::npos) << bad.error().message;
+  j["regions"][0]["rolled"] = 2;
+  j["repetition_rate"] = "fast";
+  bad = readBack(j);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::FileCorrupt);
 }
 
 TEST(SafetyZone, NamesReadBackAsTheirZoneAndNothingElseDoes) {
