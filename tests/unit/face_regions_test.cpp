@@ -228,3 +228,59 @@ TEST(FaceRegions, NoisyNormalsNearTheLargestViewAngleDoNotSpeckleTheLabels) {
     EXPECT_FALSE(segmentFace(cheek, h.landmarks, h.view, p)) << bad;
   }
 }
+
+TEST(FaceRegions, AnIslandCutOffFromItsRegionLosesItsLabel) {
+  // The left cheek with a patch of 20 of its points moved 60 mm back along the view (as a stray point on
+  // the ear that falls inside the cheek's polygon): the patch is cut off from the cheek and loses its
+  // label; with islands kept (smallestIsland 0) it keeps it.
+  const FrontalHead& h = head();
+  std::vector<SurfacePoint> cheek = leftCheek();
+  ASSERT_GT(cheek.size(), 200u);
+  // The patch: the 20 points of the cheek nearest its first point.
+  std::vector<std::size_t> order(cheek.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const Eigen::Vector3f seed = cheek[0].x;
+  std::partial_sort(order.begin(), order.begin() + 20, order.end(), [&](std::size_t a, std::size_t b) {
+    return (cheek[a].x - seed).squaredNorm() < (cheek[b].x - seed).squaredNorm();
+  });
+  const Eigen::Vector3f back = (seed - h.view.T_W_C.translation().cast<float>()).normalized() * 0.06f;
+  std::vector<std::uint8_t> moved(cheek.size(), 0);
+  for (std::size_t k = 0; k < 20; ++k) moved[order[k]] = 1;
+  std::vector<SurfacePoint> rest, patch;
+  for (std::size_t i = 0; i < cheek.size(); ++i) {
+    if (moved[i]) {
+      SurfacePoint p = cheek[i];
+      p.x += back;
+      patch.push_back(p);
+    } else {
+      rest.push_back(cheek[i]);
+    }
+  }
+  std::vector<SurfacePoint> pts = rest;
+  pts.insert(pts.end(), patch.begin(), patch.end());
+  auto labelledPatch = [&](const SegmentationResult& r) {
+    std::size_t n = 0;
+    for (std::size_t i = rest.size(); i < pts.size(); ++i) n += r.labels[i] == FaceRegion::LeftCheek;
+    return n;
+  };
+  // Kept, the patch is labelled where the cheek's points do not hide it (those sharing its z-buffer cells).
+  SegmentationParams keep;
+  keep.smallestIsland = 0;
+  auto kept = segmentFace(pts, h.landmarks, h.view, keep);
+  ASSERT_TRUE(kept) << kept.error().message;
+  const std::size_t seen = labelledPatch(*kept);
+  EXPECT_GE(seen, 10u);
+  EXPECT_EQ(kept->islands, 0u);
+  auto s = segmentFace(pts, h.landmarks, h.view);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_EQ(labelledPatch(*s), 0u);
+  EXPECT_EQ(s->islands, seen);
+  const auto cheekIndex = static_cast<std::size_t>(FaceRegion::LeftCheek);
+  EXPECT_EQ(s->counts[cheekIndex], kept->counts[cheekIndex] - seen);
+  SegmentationParams bad;
+  bad.smallestIsland = 2;
+  EXPECT_FALSE(segmentFace(pts, h.landmarks, h.view, bad));
+  bad.smallestIsland = 0.1;
+  bad.islandCube = 0;
+  EXPECT_FALSE(segmentFace(pts, h.landmarks, h.view, bad));
+}
