@@ -179,74 +179,6 @@ bool PolygonBands::inside(const Eigen::Vector2d& p) const {
   return in;
 }
 
-namespace {
-
-std::uint64_t cubeKey(const Eigen::Vector3i& c) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.x()) & 0x1fffff) << 42) |
-         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.y()) & 0x1fffff) << 21) |
-         static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.z()) & 0x1fffff);
-}
-
-/// Each region's pieces (its points' cubes of params.islandCube, joined to their 26 neighbours); the
-/// points of the pieces smaller than params.smallestIsland times the largest lose their label. Returns
-/// how many did.
-std::size_t dropIslands(std::span<const SurfacePoint> points, std::vector<FaceRegion>& labels,
-                        std::array<std::size_t, 8>& counts, const SegmentationParams& params) {
-  std::array<std::vector<std::size_t>, 8> members;
-  for (std::size_t i = 0; i < labels.size(); ++i) {
-    if (labels[i] != FaceRegion::None) members[static_cast<std::size_t>(labels[i])].push_back(i);
-  }
-  std::size_t dropped = 0;
-  for (const std::vector<std::size_t>& in : members) {
-    if (in.empty()) continue;
-    std::unordered_map<std::uint64_t, int> cubes;
-    std::vector<int> cubeOf(in.size());
-    std::vector<Eigen::Vector3i> cells;
-    for (std::size_t k = 0; k < in.size(); ++k) {
-      const Eigen::Vector3i c = (points[in[k]].x.cast<double>() / params.islandCube).array().floor().cast<int>();
-      const auto [it, fresh] = cubes.try_emplace(cubeKey(c), static_cast<int>(cells.size()));
-      if (fresh) cells.push_back(c);
-      cubeOf[k] = it->second;
-    }
-    // Union-find over the cubes.
-    std::vector<int> parent(cells.size());
-    for (std::size_t c = 0; c < parent.size(); ++c) parent[c] = static_cast<int>(c);
-    auto root = [&](int c) {
-      while (parent[static_cast<std::size_t>(c)] != c) {
-        const int up = parent[static_cast<std::size_t>(c)];
-        parent[static_cast<std::size_t>(c)] = parent[static_cast<std::size_t>(up)];
-        c = up;
-      }
-      return c;
-    };
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dz = -1; dz <= 1; ++dz) {
-            const auto it = cubes.find(cubeKey(cells[c] + Eigen::Vector3i(dx, dy, dz)));
-            if (it == cubes.end()) continue;
-            const int a = root(static_cast<int>(c)), b = root(it->second);
-            if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-          }
-        }
-      }
-    }
-    std::vector<std::size_t> size(cells.size(), 0);
-    for (std::size_t k = 0; k < in.size(); ++k) ++size[static_cast<std::size_t>(root(cubeOf[k]))];
-    const std::size_t largest = *std::max_element(size.begin(), size.end());
-    for (std::size_t k = 0; k < in.size(); ++k) {
-      const double piece = static_cast<double>(size[static_cast<std::size_t>(root(cubeOf[k]))]);
-      if (piece >= params.smallestIsland * static_cast<double>(largest)) continue;
-      --counts[static_cast<std::size_t>(labels[in[k]])];
-      labels[in[k]] = FaceRegion::None;
-      ++dropped;
-    }
-  }
-  return dropped;
-}
-
-}  // namespace
-
 Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, const Landmarks2d& landmarks,
                                          const FrontalView& view, const SegmentationParams& params) {
   const CameraIntrinsics& K = view.intrinsics;
@@ -259,11 +191,6 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
   }
   if (!(params.viewAngleRadius == 0 || (params.viewAngleRadius >= 0.0005 && params.viewAngleRadius <= 0.05))) {
     return makeError(ErrorCode::InvalidArgument, "segmentation: the view angle radius must be 0 or 0.5 to 50 mm");
-  }
-  if (!(params.smallestIsland >= 0 && params.smallestIsland <= 1) ||
-      !(params.islandCube >= 0.0005 && params.islandCube <= 0.05)) {
-    return makeError(ErrorCode::InvalidArgument,
-                     "segmentation: the smallest island must be 0 to 1 of a region, its cube 0.5 to 50 mm");
   }
   const double minCosine = std::cos(params.maxViewAngle);
   SegmentationResult out;
@@ -350,6 +277,11 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
     const double cosNear = std::cos(std::max(0.0, params.maxViewAngle - band));
     const double cosFar = std::cos(std::min(0.5 * std::numbers::pi, params.maxViewAngle + band));
     const double h = params.viewAngleRadius;
+    auto key = [](const Eigen::Vector3i& c) {
+      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.x()) & 0x1fffff) << 42) |
+             (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.y()) & 0x1fffff) << 21) |
+             static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.z()) & 0x1fffff);
+    };
     std::vector<std::size_t> near;
     for (std::size_t i = 0; i < points.size(); ++i) {
       if (visible[i] && std::isfinite(cosine[i]) && cosine[i] <= cosNear && cosine[i] >= cosFar - 1e-6)
@@ -358,7 +290,7 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
     std::unordered_map<std::uint64_t, std::pair<double, int>> cubes;
     cubes.reserve(near.size());
     for (const std::size_t i : near) {
-      auto& [sum, n] = cubes[cubeKey((points[i].x.cast<double>() / h).array().floor().cast<int>())];
+      auto& [sum, n] = cubes[key((points[i].x.cast<double>() / h).array().floor().cast<int>())];
       sum += cosine[i];
       ++n;
     }
@@ -372,7 +304,7 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
       for (int dx = 0; dx <= 1; ++dx) {
         for (int dy = 0; dy <= 1; ++dy) {
           for (int dz = 0; dz <= 1; ++dz) {
-            const auto it = cubes.find(cubeKey(first + Eigen::Vector3i(dx, dy, dz)));
+            const auto it = cubes.find(key(first + Eigen::Vector3i(dx, dy, dz)));
             if (it == cubes.end()) continue;
             sum += it->second.first;
             n += it->second.second;
@@ -422,7 +354,6 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
       edgeOn += localEdgeOn;
     }
   }
-  if (params.smallestIsland > 0) out.islands = dropIslands(points, out.labels, counts, params);
   out.counts = counts;
   out.hidden = hidden;
   out.edgeOn = edgeOn;

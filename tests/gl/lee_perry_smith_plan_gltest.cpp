@@ -116,7 +116,7 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
     std::cout << "Lee Perry-Smith " << h.name << ": hex " << h.shots.size() << " shots Phi "
               << h.coverage.coveredFraction << " | s-path " << s.shots.size() << " Phi " << s.coverage.coveredFraction
               << " | " << h.tilted << " tilted, " << h.unreachable << " unreachable | area " << h.coverage.area * 1e4
-              << " cm2, largest gap " << h.coverage.largestGap * 1e3 << " mm\n";
+              << " cm2\n";
   }
   std::cout << "Lee Perry-Smith all seven: hex Phi " << hex->coverage.coveredFraction << ", s-path Phi "
             << square->coverage.coveredFraction << "\n";

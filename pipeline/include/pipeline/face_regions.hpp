@@ -104,11 +104,6 @@ struct SegmentationParams {
   /// normal noise does not speckle the labels along the face's sides, leaving fringes that no shot fits
   /// in; 0: each point by its own normal.
   double viewAngleRadius = 0.0025;
-  /// Pieces of a region cut off from its largest piece (neighbours within cubes of islandCube, m, count as
-  /// joined) that hold fewer than smallestIsland times its points get no label: a stray point on the ear
-  /// inside the cheek's polygon, islands along the face's sides. smallestIsland 0: every piece kept.
-  double islandCube = 0.004;
-  double smallestIsland = 0.1;
 };
 
 struct SegmentationResult {
@@ -117,7 +112,6 @@ struct SegmentationResult {
   std::array<std::optional<Error>, 8> regionErrors;      ///< a region that could not be built (others still labelled)
   std::size_t hidden = 0;                                ///< points not visible in the frontal view
   std::size_t edgeOn = 0;                                ///< of those, points seen beyond maxViewAngle
-  std::size_t islands = 0;                               ///< points left unlabelled as small islands
   std::array<std::vector<Eigen::Vector2d>, 8> polygons;  ///< in pixels, for display
 };
 
