@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
@@ -146,77 +145,73 @@ TEST(FaceRegions, DegenerateLandmarksFailThatRegionOnly) {
   EXPECT_FALSE(segmentFace({}, h.landmarks, h.view));
 }
 
-namespace {
-
-/// The points of the built-in head's left cheek.
-std::vector<SurfacePoint> leftCheek() {
-  const FrontalHead& h = head();
-  auto base = segmentFace(h.cloud.points, h.landmarks, h.view);
-  EXPECT_TRUE(base) << (base ? "" : base.error().message);
-  std::vector<SurfacePoint> out;
-  for (std::size_t i = 0; base && i < h.cloud.size(); ++i) {
-    if (base->labels[i] == FaceRegion::LeftCheek) out.push_back(h.cloud.points[i]);
-  }
-  return out;
-}
-
-/// The points with their normals turned about the vertical towards the side of the head, `deg` away from
-/// the ray to the frontal camera (plus `noise(rng)` degrees each, when given).
-std::vector<SurfacePoint> turnedFromTheView(std::vector<SurfacePoint> pts, double deg,
-                                            const std::function<double()>& noise = {}) {
-  const Eigen::Vector3d camera = head().view.T_W_C.translation();
-  for (SurfacePoint& p : pts) {
-    const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
-    const Eigen::Vector3d side = ray.cross(Eigen::Vector3d::UnitY()).normalized();
-    const double a = (deg + (noise ? noise() : 0.0)) * std::numbers::pi / 180.0;
-    p.n = (std::cos(a) * ray + std::sin(a) * side).cast<float>();
-  }
-  return pts;
-}
-
-}  // namespace
-
 TEST(FaceRegions, SkinSeenEdgeOnIsNotLabelled) {
   // The cheeks' points, their normals turned about the vertical towards the side of the head: up to the
   // largest view angle (75 deg) they keep their label, beyond it the frontal view sees them edge-on.
   const FrontalHead& h = head();
-  const std::vector<SurfacePoint> cheek = leftCheek();
-  ASSERT_GT(cheek.size(), 200u);
+  auto base = segmentFace(h.cloud.points, h.landmarks, h.view);
+  ASSERT_TRUE(base) << base.error().message;
+  std::vector<SurfacePoint> turned;
+  for (std::size_t i = 0; i < h.cloud.size(); ++i) {
+    if (base->labels[i] == FaceRegion::LeftCheek) turned.push_back(h.cloud.points[i]);
+  }
+  ASSERT_GT(turned.size(), 200u);
+  const Eigen::Vector3d camera = h.view.T_W_C.translation();
   auto labelledAt = [&](double deg) {
-    auto s = segmentFace(turnedFromTheView(cheek, deg), h.landmarks, h.view);
+    std::vector<SurfacePoint> pts = turned;
+    for (SurfacePoint& p : pts) {
+      const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
+      const Eigen::Vector3d side = ray.cross(Eigen::Vector3d::UnitY()).normalized();
+      const double a = deg * std::numbers::pi / 180.0;
+      p.n = (std::cos(a) * ray + std::sin(a) * side).cast<float>();
+    }
+    auto s = segmentFace(pts, h.landmarks, h.view);
     EXPECT_TRUE(s);
     return s ? std::pair{s->counts[static_cast<std::size_t>(FaceRegion::LeftCheek)], s->edgeOn}
              : std::pair{std::size_t{0}, std::size_t{0}};
   };
   const auto [at70, edge70] = labelledAt(70);
   const auto [at80, edge80] = labelledAt(80);
-  EXPECT_GT(at70, cheek.size() * 95 / 100);
-  EXPECT_LT(edge70, cheek.size() / 20);
+  EXPECT_GT(at70, turned.size() * 95 / 100);
+  EXPECT_LT(edge70, turned.size() / 20);
   EXPECT_EQ(at80, 0u);
-  EXPECT_GT(edge80, cheek.size() * 95 / 100);
+  EXPECT_GT(edge80, turned.size() * 95 / 100);
   SegmentationParams bad;
   bad.maxViewAngle = 0;
-  EXPECT_FALSE(segmentFace(cheek, h.landmarks, h.view, bad));
+  EXPECT_FALSE(segmentFace(turned, h.landmarks, h.view, bad));
 }
 
 TEST(FaceRegions, NoisyNormalsNearTheLargestViewAngleDoNotSpeckleTheLabels) {
   // A scan's normals scatter by a few degrees: where the skin turns near the largest view angle (75 deg),
   // judging each point by its own normal would leave a speckle of labelled and unlabelled points along the
-  // face's sides that no shot fits in. The angle is judged by its mean over the skin around the point.
+  // face's sides that no shot fits in. The angle is judged by its mean over a window of the view.
   const FrontalHead& h = head();
-  const std::vector<SurfacePoint> cheek = leftCheek();
+  auto base = segmentFace(h.cloud.points, h.landmarks, h.view);
+  ASSERT_TRUE(base) << base.error().message;
+  std::vector<SurfacePoint> cheek;
+  for (std::size_t i = 0; i < h.cloud.size(); ++i) {
+    if (base->labels[i] == FaceRegion::LeftCheek) cheek.push_back(h.cloud.points[i]);
+  }
   ASSERT_GT(cheek.size(), 200u);
+  const Eigen::Vector3d camera = h.view.T_W_C.translation();
   // The normals turned by deg, each give or take 4 degrees (normal noise).
   auto labelled = [&](double deg, const SegmentationParams& params) {
     std::mt19937 rng(7);
     std::normal_distribution<double> noise(0.0, 4.0);
-    auto s = segmentFace(turnedFromTheView(cheek, deg, [&] { return noise(rng); }), h.landmarks, h.view, params);
+    std::vector<SurfacePoint> pts = cheek;
+    for (SurfacePoint& p : pts) {
+      const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
+      const Eigen::Vector3d side = ray.cross(Eigen::Vector3d::UnitY()).normalized();
+      const double a = (deg + noise(rng)) * std::numbers::pi / 180.0;
+      p.n = (std::cos(a) * ray + std::sin(a) * side).cast<float>();
+    }
+    auto s = segmentFace(pts, h.landmarks, h.view, params);
     EXPECT_TRUE(s);
     return s ? s->counts[static_cast<std::size_t>(FaceRegion::LeftCheek)] : std::size_t{0};
   };
-  const SegmentationParams averaged;
-  EXPECT_GT(labelled(72, averaged), cheek.size() * 97 / 100);
-  EXPECT_LT(labelled(78, averaged), cheek.size() * 3 / 100);
+  const SegmentationParams windowed;
+  EXPECT_GT(labelled(72, windowed), cheek.size() * 97 / 100);
+  EXPECT_LT(labelled(78, windowed), cheek.size() * 3 / 100);
   // Each point judged by its own normal: about a quarter of them on the wrong side of the limit.
   SegmentationParams own;
   own.viewAngleRadius = 0;
