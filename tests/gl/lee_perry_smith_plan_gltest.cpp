@@ -122,7 +122,7 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
             << square->coverage.coveredFraction << "\n";
   EXPECT_LT(hex->coverage.overlapFraction, 1e-4);
   EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
-  EXPECT_GT(hex->coverage.coveredFraction, 0.7);  // measured 0.723
+  EXPECT_GT(hex->coverage.coveredFraction, 0.7);  // measured 0.718
 
   // The TOF sensors over the head at each shot: turned about the beam where the paper's roll would leave
   // them outside the operation zone (the laser would not fire there).

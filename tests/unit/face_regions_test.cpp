@@ -7,7 +7,6 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
-#include <random>
 
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/mesh.hpp"
@@ -179,47 +178,4 @@ TEST(FaceRegions, SkinSeenEdgeOnIsNotLabelled) {
   SegmentationParams bad;
   bad.maxViewAngle = 0;
   EXPECT_FALSE(segmentFace(turned, h.landmarks, h.view, bad));
-}
-
-TEST(FaceRegions, NoisyNormalsNearTheLargestViewAngleDoNotSpeckleTheLabels) {
-  // A scan's normals scatter by a few degrees: where the skin turns near the largest view angle (75 deg),
-  // judging each point by its own normal would leave a speckle of labelled and unlabelled points along the
-  // face's sides that no shot fits in. The angle is judged by its mean over a window of the view.
-  const FrontalHead& h = head();
-  auto base = segmentFace(h.cloud.points, h.landmarks, h.view);
-  ASSERT_TRUE(base) << base.error().message;
-  std::vector<SurfacePoint> cheek;
-  for (std::size_t i = 0; i < h.cloud.size(); ++i) {
-    if (base->labels[i] == FaceRegion::LeftCheek) cheek.push_back(h.cloud.points[i]);
-  }
-  ASSERT_GT(cheek.size(), 200u);
-  const Eigen::Vector3d camera = h.view.T_W_C.translation();
-  // The normals turned by deg, each give or take 4 degrees (normal noise).
-  auto labelled = [&](double deg, const SegmentationParams& params) {
-    std::mt19937 rng(7);
-    std::normal_distribution<double> noise(0.0, 4.0);
-    std::vector<SurfacePoint> pts = cheek;
-    for (SurfacePoint& p : pts) {
-      const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
-      const Eigen::Vector3d side = ray.cross(Eigen::Vector3d::UnitY()).normalized();
-      const double a = (deg + noise(rng)) * std::numbers::pi / 180.0;
-      p.n = (std::cos(a) * ray + std::sin(a) * side).cast<float>();
-    }
-    auto s = segmentFace(pts, h.landmarks, h.view, params);
-    EXPECT_TRUE(s);
-    return s ? s->counts[static_cast<std::size_t>(FaceRegion::LeftCheek)] : std::size_t{0};
-  };
-  const SegmentationParams windowed;
-  EXPECT_GT(labelled(72, windowed), cheek.size() * 97 / 100);
-  EXPECT_LT(labelled(78, windowed), cheek.size() * 3 / 100);
-  // Each point judged by its own normal: about a quarter of them on the wrong side of the limit.
-  SegmentationParams own;
-  own.viewAngleRadius = 0;
-  EXPECT_LT(labelled(72, own), cheek.size() * 85 / 100);
-  EXPECT_GT(labelled(78, own), cheek.size() * 15 / 100);
-  for (const double bad : {-0.001, 1e-6, 0.2, std::nan("")}) {
-    SegmentationParams p;
-    p.viewAngleRadius = bad;
-    EXPECT_FALSE(segmentFace(cheek, h.landmarks, h.view, p)) << bad;
-  }
 }

@@ -99,11 +99,6 @@ struct SegmentationParams {
   /// unlabelled: the landmarks cannot bound it (at the face's silhouette a few pixels hold the whole side of
   /// the head back to the ear). Points without a normal are not judged by it.
   double maxViewAngle = 75.0 * 3.14159265358979323846 / 180.0;
-  /// m: near the largest view angle a point's view angle is judged by the mean over the visible points in
-  /// the 2 x 2 x 2 cubes this wide nearest it (about this far around it on the skin), so that a scan's
-  /// normal noise does not speckle the labels along the face's sides, leaving fringes that no shot fits
-  /// in; 0: each point by its own normal.
-  double viewAngleRadius = 0.0025;
 };
 
 struct SegmentationResult {
