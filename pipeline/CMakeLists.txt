@@ -10,6 +10,8 @@ add_library(skinlaser_pipeline
   src/ur_pose.cpp
   src/ur5_kinematics.cpp
   src/linear_move.cpp
+  src/shot_to_shot_move.cpp
+  src/shot_reachability.cpp
   src/treatment_motion.cpp
   src/laser_params.cpp
   src/cell_config.cpp

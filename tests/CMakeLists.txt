@@ -213,6 +213,9 @@ laser_add_test(shot_plan_test
   SOURCES unit/shot_plan_test.cpp
   LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS unit)
 add_dependencies(shot_plan_test skinlaser_assets)
+laser_add_test(shot_plan_wrist_test
+  SOURCES unit/shot_plan_wrist_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(plan_cli_test
   SOURCES integration/plan_cli_test.cpp
   LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS integration)

@@ -7,13 +7,12 @@
 #include <string>
 
 #include "pipeline/surface_distance.hpp"
+#include "shot_reachability.hpp"
 #include "spacing_grid.hpp"
 
 namespace skinlaser {
 
 namespace {
-constexpr double kTiltStep = 1.0 * std::numbers::pi / 180.0;
-
 /// A region's points and what lies around it: the points of the other selected regions are shared (a
 /// disk may reach over them) when disks cross seams, bounding otherwise, like every unselected point.
 struct RegionPoints {
@@ -133,45 +132,7 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
       shot.pose = *pose;
       rp.shots.push_back(std::move(shot));
     }
-    if (params.checkReachability) {
-      Joints seed = params.seed;
-      bool first = true;
-      for (PlannedShot& shot : rp.shots) {
-        if (!shot.unreachable.empty()) continue;
-        // The first shot may take any arm branch; the next ones stay on the previous shot's branch.
-        auto reach = [&](const Pose& T_B_E) {
-          return first ? findReachable(T_B_E, seed) : checkReachable(T_B_E, seed);
-        };
-        auto q = reach(shot.pose.T_B_E);
-        // Near a wrist singularity or a joint limit: the beam tilted off the normal by a few degrees.
-        if (!q) {
-          const Eigen::Vector3d u = shot.normal.unitOrthogonal(), v = shot.normal.cross(u);
-          for (double tilt = kTiltStep; tilt <= params.maxBeamTilt + 1e-12 && !q; tilt += kTiltStep) {
-            for (int j = 0; j < 8 && !q; ++j) {
-              const double phi = 2 * std::numbers::pi * j / 8;
-              const Eigen::Vector3d n =
-                  std::cos(tilt) * shot.normal + std::sin(tilt) * (std::cos(phi) * u + std::sin(phi) * v);
-              auto pose = toolPoseForShot(shot.position, n, params.tool);
-              if (!pose) continue;
-              if (auto tilted = reach(pose->T_B_E)) {
-                q = tilted;
-                shot.pose = *pose;
-                shot.beamTilt = tilt;
-              }
-            }
-          }
-        }
-        if (q) {
-          shot.joints = *q;
-          seed = *q;
-          first = false;
-          if (shot.beamTilt > 0) ++rp.tilted;
-        } else {
-          shot.unreachable = q.error().message;
-          ++rp.unreachable;
-        }
-      }
-    }
+    if (params.checkReachability) detail::reachRegionShots(rp, params);
     for (std::size_t i = 1; i < rp.shots.size(); ++i) {
       rp.pathLength += (rp.shots[i].position - rp.shots[i - 1].position).norm();
     }

@@ -45,27 +45,24 @@ class Planner {
 
   Expected<Joints> line(const Pose& from, const Pose& to, const Joints& start, double speed, std::size_t region,
                         std::optional<std::size_t> shot, const std::string& what) {
-    LinearMoveParams lp = m_p.line;
-    lp.speed = speed;
-    lp.acceleration = m_p.toolAcceleration;
-    auto move = planLinearMove(from, to, start, lp);
-    if (!move) return makeError(move.error().code, what + ": " + move.error().message);
-    // The line may pass nearer a singularity than its target may sit: the driver checks each target
-    // before it sends movel.
-    if (auto target = checkReachable(to, move->end, lp.limits, m_p.targetMargins, lp.dh); !target)
-      return makeError(target.error().code, what + ": target: " + target.error().message);
+    auto piece = planCheckedLine(from, to, start, speed, m_p);
+    if (!piece) return makeError(piece.error().code, what + ": " + piece.error().message);
+    push(*piece, region, shot, what);
+    return piece->move.end;
+  }
+
+  void push(const LinearPiece& piece, std::size_t region, std::optional<std::size_t> shot, const std::string& what) {
     MotionStep step;
     step.kind = MotionStep::Kind::Linear;
-    step.q = move->end;
-    step.T_B_E = to;
-    step.speed = move->speed;
-    step.acceleration = move->acceleration;
+    step.q = piece.move.end;
+    step.T_B_E = piece.to;
+    step.speed = piece.move.speed;
+    step.acceleration = piece.move.acceleration;
     step.region = region;
     step.shot = shot;
     step.what = what;
     m_out.steps.push_back(step);
-    m_out.pathLength += move->pathLength;
-    return move->end;
+    m_out.pathLength += piece.move.pathLength;
   }
 
   void joint(const Joints& q, std::size_t region, const std::string& what) {
@@ -104,44 +101,17 @@ class Planner {
     return makeError(first->code, name + ": approach of shot " + std::to_string(index + 1) + ": " + first->message);
   }
 
-  /// From shot a to shot b with the laser's focal point on the chord between them: the flange moves in a
-  /// straight line while the tool turns, so its focal point (`T_E_L` out) bulges off the chord by
-  /// |p_L| (1 - cos(theta / 2)) for a turn theta; the move is split into as many straight pieces (each
-  /// ending with the focal point on the chord) as keep that within `focalTolerance`.
   Expected<Joints> shotToShot(const PlannedShot& a, const PlannedShot& b, const Joints& start, std::size_t region,
                               std::size_t index, const std::string& what) {
-    const Eigen::Vector3d pL = m_p.T_E_L.translation();
-    const Eigen::Quaterniond ra(a.pose.T_B_E.linear());
-    Eigen::Quaterniond rb(b.pose.T_B_E.linear());
-    if (ra.dot(rb) < 0) rb.coeffs() = -rb.coeffs();
-    // The turn, about an axis fixed in the flange (slerp): the focal point swings on a circle round that
-    // axis, as far out as its distance from the axis (none for a turn about the beam itself).
-    const Eigen::AngleAxisd turn(ra.conjugate() * rb);
-    const double theta = turn.angle(), swing = pL.cross(turn.axis()).norm();
-    int pieces = 1;
-    if (swing > m_p.focalTolerance && theta > 0) {
-      const double perPiece = 2 * std::acos(1 - m_p.focalTolerance / swing);
-      pieces = std::clamp(static_cast<int>(std::ceil(theta / perPiece)), 1, 64);
+    auto pieces = planShotToShot(a.pose.T_B_E, b.pose.T_B_E, start, m_p);
+    if (!pieces) return makeError(pieces.error().code, what + ": " + pieces.error().message);
+    const std::size_t n = pieces->size();
+    for (std::size_t k = 0; k < n; ++k) {
+      push((*pieces)[k], region, k + 1 == n ? std::optional(index) : std::nullopt,
+           n == 1 ? what : what + " (piece " + std::to_string(k + 1) + " of " + std::to_string(n) + ")");
     }
-    const Eigen::Vector3d fa = a.pose.T_B_E * pL, fb = b.pose.T_B_E * pL;
-    Pose from = a.pose.T_B_E;
-    Joints q = start;
-    for (int k = 1; k <= pieces; ++k) {
-      Pose to = b.pose.T_B_E;
-      if (k < pieces) {
-        const double t = static_cast<double>(k) / pieces;
-        const Eigen::Matrix3d R = ra.slerp(t, rb).toRotationMatrix();
-        to = makePose(R, fa + t * (fb - fa) - R * pL);
-      }
-      auto reached =
-          line(from, to, q, m_p.toolSpeed, region, k == pieces ? std::optional(index) : std::nullopt,
-               pieces == 1 ? what : what + " (piece " + std::to_string(k) + " of " + std::to_string(pieces) + ")");
-      if (!reached) return reached;
-      q = *reached;
-      from = to;
-    }
-    if (pieces > 1) ++m_out.split;
-    return q;
+    if (n > 1) ++m_out.split;
+    return pieces->back().move.end;
   }
 
   /// A straight move back out along the shot's normal (closer distances, then directions turned towards

@@ -152,7 +152,10 @@ std::optional<Joints> closestIkSolution(const Pose& T_B_E, const Joints& seed, c
   return solutions.front();
 }
 
-SingularityMeasure singularityMeasure(const Joints& q, const DhParams& dh) {
+namespace {
+
+/// The three distances of singularityMeasure, without the manipulability.
+SingularityMeasure singularityDistances(const Joints& q, const DhParams& dh) {
   const std::array<Pose, 7> frames = jointFrames(q, dh);
   SingularityMeasure m;
   m.wrist = std::abs(std::sin(q[4] + dh.thetaOffset[4]));
@@ -160,6 +163,17 @@ SingularityMeasure singularityMeasure(const Joints& q, const DhParams& dh) {
   // The wrist point (origin of frame 5) along x1, the horizontal axis normal to the plane of z0 and z1.
   const Eigen::Vector3d x1 = frames[1].linear().col(0);
   m.shoulder = std::abs(x1.dot(frames[5].translation() - frames[1].translation()));
+  return m;
+}
+
+bool clearOf(const SingularityMeasure& m, const SingularityMargins& margins) {
+  return m.wrist >= margins.wrist && m.elbow >= margins.elbow && m.shoulder >= margins.shoulder;
+}
+
+}  // namespace
+
+SingularityMeasure singularityMeasure(const Joints& q, const DhParams& dh) {
+  SingularityMeasure m = singularityDistances(q, dh);
   m.manipulability = std::abs(jacobian(q, dh).determinant());
   return m;
 }
@@ -189,36 +203,37 @@ Expected<Joints> reachableSolution(const Pose& T_B_E, const Joints& seed, const 
   }
   // Among the solutions, shifted by 2*pi where that brings a joint inside its limits: the nearest one (which
   // must be clear of the singularities), or with anyBranch the nearest of those that are clear.
-  std::optional<Joints> best, nearestInside;
+  std::vector<Joints> inside;
   int limitJoint = -1;
   double limitValue = 0;
   for (Joints q : solutions) {
-    bool inside = true;
-    for (int i = 0; i < 6 && inside; ++i) {
+    bool within = true;
+    for (int i = 0; i < 6 && within; ++i) {
       if (q[i] < limits.positionMin[i]) q[i] += kTwoPi;
       if (q[i] > limits.positionMax[i]) q[i] -= kTwoPi;
       if (q[i] < limits.positionMin[i] || q[i] > limits.positionMax[i]) {
-        inside = false;
+        within = false;
         if (limitJoint < 0) {
           limitJoint = i;
           limitValue = q[i];
         }
       }
     }
-    if (!inside) continue;
-    if (!nearestInside || jointDistance2(q, seed) < jointDistance2(*nearestInside, seed)) nearestInside = q;
-    const SingularityMeasure m = singularityMeasure(q, dh);
-    const bool clear = m.wrist >= margins.wrist && m.elbow >= margins.elbow && m.shoulder >= margins.shoulder;
-    if (clear && (!best || jointDistance2(q, seed) < jointDistance2(*best, seed))) best = q;
+    if (within) inside.push_back(q);
   }
-  if (anyBranch && best) return *best;
-  if (!anyBranch && best && *best == *nearestInside) return *best;
+  std::stable_sort(inside.begin(), inside.end(),
+                   [&](const Joints& a, const Joints& b) { return jointDistance2(a, seed) < jointDistance2(b, seed); });
+  for (const Joints& q : inside) {
+    if (clearOf(singularityDistances(q, dh), margins)) return q;
+    if (!anyBranch) break;  // the nearest is the one to follow
+  }
+  const std::optional<Joints> nearestInside = inside.empty() ? std::nullopt : std::optional(inside.front());
   if (!nearestInside) {
     return makeError(ErrorCode::Unreachable,
                      fmt("joint limit: joint %d needs %.4f rad, outside [%.4f, %.4f] rad in every solution",
                          limitJoint + 1, limitValue, limits.positionMin[limitJoint], limits.positionMax[limitJoint]));
   }
-  const SingularityMeasure m = singularityMeasure(*nearestInside, dh);
+  const SingularityMeasure m = singularityDistances(*nearestInside, dh);
   const std::string where = anyBranch ? " in every solution" : "";
   if (m.wrist < margins.wrist) {
     return makeError(ErrorCode::Unreachable,

@@ -127,8 +127,11 @@ TEST(Cli, DemoScansSegmentsAndPlansHeadless) {
     EXPECT_GT(region.coverage.coveredFraction, 0.3) << region.name;
   }
   EXPECT_EQ(shotCount(plan->plan, true), shotCount(plan->plan, false));  // the seated head is reachable everywhere
-  // The robot can run it: every move checked in joint space; few lines replaced by hops.
-  auto motion = planTreatmentMotion(plan->plan, defaultCellConfig().scan.startJoints);
+  // The robot can run it, as the dry run plans it: every move checked in joint space; few lines replaced
+  // by hops.
+  TreatmentMotionParams motionParams;
+  motionParams.T_E_L = defaultCellConfig().endEffector.T_E_L;
+  auto motion = planTreatmentMotion(plan->plan, defaultCellConfig().scan.startJoints, motionParams);
   ASSERT_TRUE(motion) << motion.error().message;
   EXPECT_EQ(motion->shots, shotCount(plan->plan, true));
   EXPECT_LE(motion->hops, motion->shots / 50) << motion->hops << " hops";

@@ -3,8 +3,10 @@
 // (shot_layout.hpp) is bounded by every point outside it, so disks stay in their own region and shots on
 // the two sides of a seam never overlap; a final check over all regions enforces the spot spacing along
 // the surface. Every shot gets its tool pose (tool_pose.hpp) and is checked for UR5 reachability, seeded
-// with the previous shot's joints so that consecutive shots stay on one arm branch; an unreachable shot is
-// kept in the plan, marked and counted, never silently dropped. A region that cannot be planned (too
+// with the previous shot's joints so that consecutive shots stay on one arm branch, and the move to it
+// from the previous shot of its row as the treatment would make it, a beam tilted a few degrees where
+// that makes the shot or the move possible (shot_reachability.hpp); an unreachable shot is kept in the
+// plan, marked and counted, never silently dropped. A region that cannot be planned (too
 // small, no normals...) gets an error of its own while the others are planned. With disks inside their
 // own regions (the default) the regions' layouts do not depend on one another and are computed in
 // parallel; with disks crossing seams each region keeps clear of the shots of those planned before it.
@@ -17,6 +19,7 @@
 #include "pipeline/face_regions.hpp"
 #include "pipeline/safety_zone.hpp"
 #include "pipeline/shot_layout.hpp"
+#include "pipeline/shot_to_shot_move.hpp"
 #include "pipeline/tool_pose.hpp"
 #include "pipeline/ur5_kinematics.hpp"
 
@@ -32,6 +35,12 @@ struct ShotPlanParams {
   /// sideways, a joint limit) may have its beam tilted off the normal by up to this, in 1 degree steps;
   /// the spot then stretches by 1 / cos(tilt) along one axis (0.55 % at 6 degrees).
   double maxBeamTilt = 6.0 * 3.14159265358979323846 / 180.0;
+  /// The move from each reachable shot to the next, checked as the treatment makes it (planShotToShot,
+  /// treatment_motion.hpp; its laser frame is `tool.T_E_L`): where it would pass a wrist singularity or
+  /// change the arm's branch (the skin turning sideways through the direction of the wrist's axis), the
+  /// next shot's beam is tilted as above, by the smallest tilt that gives a move the arm can follow; where
+  /// none does, the shot keeps its pose and the treatment hops to it.
+  TreatmentMotionParams motion;
   /// Disks may reach over the seam into another selected region (never out of the selection, never onto
   /// a shot of it): the selection's outline bounds them instead of each region's. Off by default: every
   /// disk stays inside its own region.

@@ -26,23 +26,10 @@
 #include <vector>
 
 #include "pipeline/error.hpp"
-#include "pipeline/linear_move.hpp"
 #include "pipeline/shot_plan.hpp"
+#include "pipeline/shot_to_shot_move.hpp"
 
 namespace skinlaser {
-
-struct TreatmentMotionParams {
-  double approachDistance = 0.05;      ///< m along the outward normal before the first and after the last shot
-  double toolSpeed = 0.04;             ///< m/s between shots at most (spot * repetition rate)
-  double toolAcceleration = 0.5;       ///< m/s^2
-  double jointSpeed = 1.0;             ///< rad/s of the joint moves (approach, hops, return)
-  double jointAcceleration = 1.5;      ///< rad/s^2
-  LinearMoveParams line;               ///< limits, margins and sampling of each straight move (speeds set per move)
-  Pose T_E_L = Pose::Identity();       ///< the laser's focal frame in the flange (EndEffectorConfig::T_E_L)
-  double focalTolerance = 0.5e-3;      ///< m the focal point may leave the chord between two shots
-  SingularityMargins approachMargins;  ///< for the approach poses, as for a shot pose
-  SingularityMargins targetMargins;    ///< for every straight move's target, as the driver checks it (UrRobot::moveL)
-};
 
 struct MotionStep {
   enum class Kind { Joint, Linear };

@@ -1,0 +1,162 @@
+#include "shot_reachability.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <vector>
+
+namespace skinlaser::detail {
+namespace {
+
+constexpr double kTiltStep = 1.0 * std::numbers::pi / 180.0;
+constexpr int kTiltDirections = 8;
+// What "well clear" and "differ little" mean for clearlyFollowed: |sin q5|, |sin q3| >= 0.3 (17 degrees),
+// the wrist point 50 mm from the shoulder's plane, no joint turning more than 0.5 rad.
+constexpr double kClearWrist = 0.3, kClearElbow = 0.3, kClearShoulder = 0.05, kNearJoints = 0.5;
+
+struct Beam {
+  ShotToolPose pose;
+  double tilt = 0;
+  int direction = -1;  ///< which of the tilt directions (-1: along the normal)
+};
+
+/// A shot's pose with its joints, as chosen.
+struct Choice {
+  Beam beam;
+  Joints q{};
+};
+
+/// Two poses well clear of every singularity whose joints differ little: the straight move between them
+/// is one the arm follows, without checking it along the way (the treatment checks every move again).
+bool clearlyFollowed(const Joints& a, const Joints& b) {
+  for (int i = 0; i < 6; ++i) {
+    if (std::abs(a[i] - b[i]) > kNearJoints) return false;
+  }
+  for (const Joints& q : {a, b}) {
+    const SingularityMeasure m = singularityMeasure(q);
+    if (m.wrist < kClearWrist || m.elbow < kClearElbow || m.shoulder < kClearShoulder) return false;
+  }
+  return true;
+}
+
+class RegionReach {
+ public:
+  explicit RegionReach(const ShotPlanParams& params) : m_p(params), m_motion(params.motion) {
+    m_motion.T_E_L = params.tool.T_E_L;
+  }
+
+  /// The shot's beam along the normal (its pose as laid out), then tilted, smallest tilt first.
+  std::vector<Beam> beams(const PlannedShot& shot) const {
+    std::vector<Beam> out{{shot.pose, 0.0, -1}};
+    const Eigen::Vector3d u = shot.normal.unitOrthogonal(), v = shot.normal.cross(u);
+    for (double tilt = kTiltStep; tilt <= m_p.maxBeamTilt + 1e-12; tilt += kTiltStep) {
+      for (int j = 0; j < kTiltDirections; ++j) {
+        const double phi = 2 * std::numbers::pi * j / kTiltDirections;
+        const Eigen::Vector3d n =
+            std::cos(tilt) * shot.normal + std::sin(tilt) * (std::cos(phi) * u + std::sin(phi) * v);
+        if (auto pose = toolPoseForShot(shot.position, n, m_p.tool)) out.push_back({*pose, tilt, j});
+      }
+    }
+    return out;
+  }
+
+  /// The beam's joints from the previous shot's choice (any branch near the seed for the first shot).
+  Expected<Joints> reach(const Beam& beam, const std::optional<Choice>& previous) const {
+    return previous ? checkReachable(beam.pose.T_B_E, previous->q) : findReachable(beam.pose.T_B_E, m_p.seed);
+  }
+
+  /// The beam reached from the previous shot's joints, with a move from it that the arm can follow when
+  /// `move` is set.
+  std::optional<Choice> followed(const Beam& beam, const std::optional<Choice>& previous, bool move = true) const {
+    auto q = reach(beam, previous);
+    if (!q) return std::nullopt;
+    if (move && previous && !clearlyFollowed(previous->q, *q) &&
+        !planShotToShot(previous->beam.pose.T_B_E, beam.pose.T_B_E, previous->q, m_motion)) {
+      return std::nullopt;
+    }
+    return Choice{beam, *q};
+  }
+
+  /// The first of the beams (of those tilted in `direction`, if given) that is followed.
+  std::optional<Choice> firstFollowed(const std::vector<Beam>& beams, const std::optional<Choice>& previous,
+                                      bool move = true, std::optional<int> direction = std::nullopt) const {
+    for (const Beam& b : beams) {
+      if (direction && b.direction != *direction) continue;
+      if (auto c = followed(b, previous, move)) return c;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  const ShotPlanParams& m_p;
+  TreatmentMotionParams m_motion;
+};
+
+void assign(PlannedShot& shot, const Choice& c) {
+  shot.pose = c.beam.pose;
+  shot.beamTilt = c.beam.tilt;
+  shot.joints = c.q;
+  shot.unreachable.clear();
+}
+
+}  // namespace
+
+void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
+  const RegionReach reach(params);
+  // The two shots reached before this one, and the choice for each.
+  PlannedShot* previousShot = nullptr;
+  std::optional<Choice> previous, beforePrevious;
+  std::vector<Beam> previousBeams;
+  bool previousInRow = false;  // the previous shot was on the row of the one before it
+  for (PlannedShot& shot : region.shots) {
+    if (!shot.unreachable.empty()) continue;
+    std::vector<Beam> beams = reach.beams(shot);
+    // Between rows the treatment may hop (the moves along a row are the ones to keep).
+    const bool sameRow = previousShot && previousShot->row == shot.row;
+    std::optional<Choice> choice = reach.firstFollowed(beams, previous, sameRow);
+    if (!choice && sameRow) {
+      // Another usable tilt for the previous shot of the row, from the one before it, that lets this one
+      // follow tilted the same way (the two go round what lies between them on the same side).
+      for (std::size_t k = 1; k < previousBeams.size() && !choice; ++k) {
+        auto other = reach.followed(previousBeams[k], beforePrevious, previousInRow);
+        if (!other) continue;
+        if (auto next = reach.firstFollowed(beams, other, true, previousBeams[k].direction)) {
+          assign(*previousShot, *other);
+          previous = other;
+          choice = next;
+        }
+      }
+    }
+    std::optional<Error> why;
+    if (!choice) {
+      // Reachable, but the treatment hops to it.
+      for (const Beam& b : beams) {
+        auto q = reach.reach(b, previous);
+        if (q) {
+          choice = Choice{b, *q};
+          break;
+        }
+        if (!why) why = q.error();
+      }
+    }
+    if (!choice) {
+      shot.unreachable = why->message;
+      shot.joints.reset();
+      continue;
+    }
+    assign(shot, *choice);
+    beforePrevious = previous;
+    previous = choice;
+    previousShot = &shot;
+    previousBeams = std::move(beams);
+    previousInRow = sameRow;
+  }
+  region.unreachable = region.tilted = 0;
+  for (const PlannedShot& shot : region.shots) {
+    region.unreachable += !shot.joints.has_value();
+    region.tilted += shot.joints && shot.beamTilt > 0;
+  }
+}
+
+}  // namespace skinlaser::detail
