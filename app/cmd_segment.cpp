@@ -30,8 +30,10 @@ void runSegment(const SegmentOptions& options) {
   }
   const std::size_t labelled = labelledPoints(s);
   std::printf(
-      "wrote %s and %s (%zu of %zu points labelled, %zu hidden in the frontal view, of them %zu seen edge-on)\n",
-      (dir / "segments.ply").c_str(), (dir / "regions.json").c_str(), labelled, scan->cloud.size(), s.hidden, s.edgeOn);
+      "wrote %s and %s (%zu of %zu points labelled, %zu hidden in the frontal view, of them %zu seen edge-on; %zu "
+      "in islands cut off from their region)\n",
+      (dir / "segments.ply").c_str(), (dir / "regions.json").c_str(), labelled, scan->cloud.size(), s.hidden, s.edgeOn,
+      s.islands);
   if (labelled == 0) throw std::runtime_error("segment: no point of the cloud falls in any face region");
 }
 

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <numbers>
 #include <string>
+#include <unordered_map>
 
 namespace skinlaser {
 
@@ -176,6 +179,74 @@ bool PolygonBands::inside(const Eigen::Vector2d& p) const {
   return in;
 }
 
+namespace {
+
+std::uint64_t cubeKey(const Eigen::Vector3i& c) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.x()) & 0x1fffff) << 42) |
+         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.y()) & 0x1fffff) << 21) |
+         static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.z()) & 0x1fffff);
+}
+
+/// Each region's pieces (its points' cubes of params.islandCube, joined to their 26 neighbours); the
+/// points of the pieces smaller than params.smallestIsland times the largest lose their label. Returns
+/// how many did.
+std::size_t dropIslands(std::span<const SurfacePoint> points, std::vector<FaceRegion>& labels,
+                        std::array<std::size_t, 8>& counts, const SegmentationParams& params) {
+  std::array<std::vector<std::size_t>, 8> members;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] != FaceRegion::None) members[static_cast<std::size_t>(labels[i])].push_back(i);
+  }
+  std::size_t dropped = 0;
+  for (const std::vector<std::size_t>& in : members) {
+    if (in.empty()) continue;
+    std::unordered_map<std::uint64_t, int> cubes;
+    std::vector<int> cubeOf(in.size());
+    std::vector<Eigen::Vector3i> cells;
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      const Eigen::Vector3i c = (points[in[k]].x.cast<double>() / params.islandCube).array().floor().cast<int>();
+      const auto [it, fresh] = cubes.try_emplace(cubeKey(c), static_cast<int>(cells.size()));
+      if (fresh) cells.push_back(c);
+      cubeOf[k] = it->second;
+    }
+    // Union-find over the cubes.
+    std::vector<int> parent(cells.size());
+    for (std::size_t c = 0; c < parent.size(); ++c) parent[c] = static_cast<int>(c);
+    auto root = [&](int c) {
+      while (parent[static_cast<std::size_t>(c)] != c) {
+        const int up = parent[static_cast<std::size_t>(c)];
+        parent[static_cast<std::size_t>(c)] = parent[static_cast<std::size_t>(up)];
+        c = up;
+      }
+      return c;
+    };
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = cubes.find(cubeKey(cells[c] + Eigen::Vector3i(dx, dy, dz)));
+            if (it == cubes.end()) continue;
+            const int a = root(static_cast<int>(c)), b = root(it->second);
+            if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+          }
+        }
+      }
+    }
+    std::vector<std::size_t> size(cells.size(), 0);
+    for (std::size_t k = 0; k < in.size(); ++k) ++size[static_cast<std::size_t>(root(cubeOf[k]))];
+    const std::size_t largest = *std::max_element(size.begin(), size.end());
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      const double piece = static_cast<double>(size[static_cast<std::size_t>(root(cubeOf[k]))]);
+      if (piece >= params.smallestIsland * static_cast<double>(largest)) continue;
+      --counts[static_cast<std::size_t>(labels[in[k]])];
+      labels[in[k]] = FaceRegion::None;
+      ++dropped;
+    }
+  }
+  return dropped;
+}
+
+}  // namespace
+
 Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, const Landmarks2d& landmarks,
                                          const FrontalView& view, const SegmentationParams& params) {
   const CameraIntrinsics& K = view.intrinsics;
@@ -185,6 +256,14 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
   }
   if (!(params.maxViewAngle > 0 && params.maxViewAngle <= 0.5 * 3.14159265358979323846)) {
     return makeError(ErrorCode::InvalidArgument, "segmentation: the largest view angle must be in (0, 90] deg");
+  }
+  if (!(params.viewAngleRadius == 0 || (params.viewAngleRadius >= 0.0005 && params.viewAngleRadius <= 0.05))) {
+    return makeError(ErrorCode::InvalidArgument, "segmentation: the view angle radius must be 0 or 0.5 to 50 mm");
+  }
+  if (!(params.smallestIsland >= 0 && params.smallestIsland <= 1) ||
+      !(params.islandCube >= 0.0005 && params.islandCube <= 0.05)) {
+    return makeError(ErrorCode::InvalidArgument,
+                     "segmentation: the smallest island must be 0 to 1 of a region, its cube 0.5 to 50 mm");
   }
   const double minCosine = std::cos(params.maxViewAngle);
   SegmentationResult out;
@@ -238,6 +317,72 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
   }
   if (finite == 0) return makeError(ErrorCode::Degenerate, "segmentation: the cloud has no finite point");
 
+  // The cosine of the view angle per point (none without a normal), and whether it is visible: facing the
+  // camera and not behind the nearest surface of its cell by more than the tolerance plus the depth its own
+  // surface spans across the cell (footprint x tan of the angle between its normal and the view ray), so
+  // that skin at a grazing angle is not hidden by itself.
+  std::vector<float> cosine(points.size(), std::numeric_limits<float>::quiet_NaN());
+  std::vector<std::uint8_t> visible(points.size(), 0);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(points.size()); ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    if (cellOf[i] < 0) continue;
+    const SurfacePoint& p = points[i];
+    double tolerance = params.depthTolerance;
+    bool facing = true;
+    if (p.n.allFinite() && p.n.squaredNorm() > 0.25f) {
+      const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
+      const double c = p.n.cast<double>().normalized().dot(ray);
+      cosine[i] = static_cast<float>(c);
+      facing = c > 0;
+      const double footprint = cell * depth[i] / K.fx;
+      tolerance += footprint * std::min(20.0, std::sqrt(std::max(0.0, 1 - c * c)) / std::max(c, 1e-3));
+    }
+    visible[i] = facing && depth[i] <= zbuf[static_cast<std::size_t>(cellOf[i])] + static_cast<float>(tolerance);
+  }
+  // Near the largest view angle (within 15 degrees of it), the view angle's cosine averaged over the
+  // visible points near each point in 3D (the 2 x 2 x 2 cubes of viewAngleRadius nearest it): the skin
+  // around it, whatever the view makes of it (at a grazing angle the view packs the skin into few pixels,
+  // so a window of the image would weigh the grazing side far more than its share of the skin).
+  std::vector<float> judged = cosine;
+  if (params.viewAngleRadius > 0) {
+    const double band = 15.0 * std::numbers::pi / 180.0;
+    const double cosNear = std::cos(std::max(0.0, params.maxViewAngle - band));
+    const double cosFar = std::cos(std::min(0.5 * std::numbers::pi, params.maxViewAngle + band));
+    const double h = params.viewAngleRadius;
+    std::vector<std::size_t> near;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (visible[i] && std::isfinite(cosine[i]) && cosine[i] <= cosNear && cosine[i] >= cosFar - 1e-6)
+        near.push_back(i);
+    }
+    std::unordered_map<std::uint64_t, std::pair<double, int>> cubes;
+    cubes.reserve(near.size());
+    for (const std::size_t i : near) {
+      auto& [sum, n] = cubes[cubeKey((points[i].x.cast<double>() / h).array().floor().cast<int>())];
+      sum += cosine[i];
+      ++n;
+    }
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(near.size()); ++k) {
+      const std::size_t i = near[static_cast<std::size_t>(k)];
+      // The cubes whose corners lie within half a cube of the point: the block centred nearest it.
+      const Eigen::Vector3i first = (points[i].x.cast<double>() / h).array().round().cast<int>() - 1;
+      double sum = 0;
+      int n = 0;
+      for (int dx = 0; dx <= 1; ++dx) {
+        for (int dy = 0; dy <= 1; ++dy) {
+          for (int dz = 0; dz <= 1; ++dz) {
+            const auto it = cubes.find(cubeKey(first + Eigen::Vector3i(dx, dy, dz)));
+            if (it == cubes.end()) continue;
+            sum += it->second.first;
+            n += it->second.second;
+          }
+        }
+      }
+      if (n > 0) judged[i] = static_cast<float>(sum / n);
+    }
+  }
+
   std::array<std::size_t, 8> counts{};
   std::size_t hidden = 0, edgeOn = 0;
 #pragma omp parallel
@@ -248,25 +393,14 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
     for (std::ptrdiff_t si = 0; si < static_cast<std::ptrdiff_t>(points.size()); ++si) {
       const auto i = static_cast<std::size_t>(si);
       if (cellOf[i] < 0) continue;
-      const SurfacePoint& p = points[i];
-      // Behind the nearest surface of its cell by more than the tolerance plus the depth its own surface
-      // spans across the cell (footprint x tan of the angle between its normal and the view ray): skin at a
-      // grazing angle is not hidden by itself.
-      double tolerance = params.depthTolerance;
-      bool facing = true, edge = false;
-      if (p.n.allFinite() && p.n.squaredNorm() > 0.25f) {
-        const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
-        const double c = p.n.cast<double>().normalized().dot(ray);
-        facing = c > 0;  // faces the camera
-        edge = facing && c < minCosine;
-        const double footprint = cell * depth[i] / K.fx;
-        tolerance += footprint * std::min(20.0, std::sqrt(std::max(0.0, 1 - c * c)) / std::max(c, 1e-3));
+      // Seen edge-on: the view angle (averaged around the point) beyond the largest.
+      bool edge = false;
+      if (visible[i] && std::isfinite(cosine[i])) {
+        edge = judged[i] < minCosine;
       }
-      const bool visible =
-          facing && depth[i] <= zbuf[static_cast<std::size_t>(cellOf[i])] + static_cast<float>(tolerance);
-      if (!visible || edge) {
+      if (!visible[i] || edge) {
         ++localHidden;
-        if (visible) ++localEdgeOn;
+        if (visible[i]) ++localEdgeOn;
         continue;
       }
       for (FaceRegion r : kFaceRegions) {
@@ -288,6 +422,7 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
       edgeOn += localEdgeOn;
     }
   }
+  if (params.smallestIsland > 0) out.islands = dropIslands(points, out.labels, counts, params);
   out.counts = counts;
   out.hidden = hidden;
   out.edgeOn = edgeOn;

@@ -50,13 +50,9 @@ Expected<void> writeSegments(const std::filesystem::path& dir, const SegmentedSc
          {"points", s.counts[k]},
          {"error", s.regionErrors[k] ? nlohmann::json(s.regionErrors[k]->message) : nlohmann::json(nullptr)}});
   }
-  const nlohmann::json root = {{"format", "skinlaser-regions"},
-                               {"version", 1},
-                               {"segments", "segments.ply"},
-                               {"points", out.points.size()},
-                               {"hidden", s.hidden},
-                               {"edge_on", s.edgeOn},
-                               {"regions", regions}};
+  const nlohmann::json root = {{"format", "skinlaser-regions"}, {"version", 1},       {"segments", "segments.ply"},
+                               {"points", out.points.size()},   {"hidden", s.hidden}, {"edge_on", s.edgeOn},
+                               {"islands", s.islands},          {"regions", regions}};
   return writeFileAtomic((dir / "regions.json").string(), root.dump(1) + "\n");
 }
 

@@ -116,13 +116,13 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
     std::cout << "Lee Perry-Smith " << h.name << ": hex " << h.shots.size() << " shots Phi "
               << h.coverage.coveredFraction << " | s-path " << s.shots.size() << " Phi " << s.coverage.coveredFraction
               << " | " << h.tilted << " tilted, " << h.unreachable << " unreachable | area " << h.coverage.area * 1e4
-              << " cm2\n";
+              << " cm2, largest gap " << h.coverage.largestGap * 1e3 << " mm\n";
   }
   std::cout << "Lee Perry-Smith all seven: hex Phi " << hex->coverage.coveredFraction << ", s-path Phi "
             << square->coverage.coveredFraction << "\n";
   EXPECT_LT(hex->coverage.overlapFraction, 1e-4);
   EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
-  EXPECT_GT(hex->coverage.coveredFraction, 0.7);  // measured 0.718
+  EXPECT_GT(hex->coverage.coveredFraction, 0.7);  // measured 0.723
 
   // The TOF sensors over the head at each shot: turned about the beam where the paper's roll would leave
   // them outside the operation zone (the laser would not fire there).

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <random>
 
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/mesh.hpp"
@@ -144,38 +146,141 @@ TEST(FaceRegions, DegenerateLandmarksFailThatRegionOnly) {
   EXPECT_FALSE(segmentFace({}, h.landmarks, h.view));
 }
 
+namespace {
+
+/// The points of the built-in head's left cheek.
+std::vector<SurfacePoint> leftCheek() {
+  const FrontalHead& h = head();
+  auto base = segmentFace(h.cloud.points, h.landmarks, h.view);
+  EXPECT_TRUE(base) << (base ? "" : base.error().message);
+  std::vector<SurfacePoint> out;
+  for (std::size_t i = 0; base && i < h.cloud.size(); ++i) {
+    if (base->labels[i] == FaceRegion::LeftCheek) out.push_back(h.cloud.points[i]);
+  }
+  return out;
+}
+
+/// The points with their normals turned about the vertical towards the side of the head, `deg` away from
+/// the ray to the frontal camera (plus `noise(rng)` degrees each, when given).
+std::vector<SurfacePoint> turnedFromTheView(std::vector<SurfacePoint> pts, double deg,
+                                            const std::function<double()>& noise = {}) {
+  const Eigen::Vector3d camera = head().view.T_W_C.translation();
+  for (SurfacePoint& p : pts) {
+    const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
+    const Eigen::Vector3d side = ray.cross(Eigen::Vector3d::UnitY()).normalized();
+    const double a = (deg + (noise ? noise() : 0.0)) * std::numbers::pi / 180.0;
+    p.n = (std::cos(a) * ray + std::sin(a) * side).cast<float>();
+  }
+  return pts;
+}
+
+}  // namespace
+
 TEST(FaceRegions, SkinSeenEdgeOnIsNotLabelled) {
   // The cheeks' points, their normals turned about the vertical towards the side of the head: up to the
   // largest view angle (75 deg) they keep their label, beyond it the frontal view sees them edge-on.
   const FrontalHead& h = head();
-  auto base = segmentFace(h.cloud.points, h.landmarks, h.view);
-  ASSERT_TRUE(base) << base.error().message;
-  std::vector<SurfacePoint> turned;
-  for (std::size_t i = 0; i < h.cloud.size(); ++i) {
-    if (base->labels[i] == FaceRegion::LeftCheek) turned.push_back(h.cloud.points[i]);
-  }
-  ASSERT_GT(turned.size(), 200u);
-  const Eigen::Vector3d camera = h.view.T_W_C.translation();
+  const std::vector<SurfacePoint> cheek = leftCheek();
+  ASSERT_GT(cheek.size(), 200u);
   auto labelledAt = [&](double deg) {
-    std::vector<SurfacePoint> pts = turned;
-    for (SurfacePoint& p : pts) {
-      const Eigen::Vector3d ray = (camera - p.x.cast<double>()).normalized();
-      const Eigen::Vector3d side = ray.cross(Eigen::Vector3d::UnitY()).normalized();
-      const double a = deg * std::numbers::pi / 180.0;
-      p.n = (std::cos(a) * ray + std::sin(a) * side).cast<float>();
-    }
-    auto s = segmentFace(pts, h.landmarks, h.view);
+    auto s = segmentFace(turnedFromTheView(cheek, deg), h.landmarks, h.view);
     EXPECT_TRUE(s);
     return s ? std::pair{s->counts[static_cast<std::size_t>(FaceRegion::LeftCheek)], s->edgeOn}
              : std::pair{std::size_t{0}, std::size_t{0}};
   };
   const auto [at70, edge70] = labelledAt(70);
   const auto [at80, edge80] = labelledAt(80);
-  EXPECT_GT(at70, turned.size() * 95 / 100);
-  EXPECT_LT(edge70, turned.size() / 20);
+  EXPECT_GT(at70, cheek.size() * 95 / 100);
+  EXPECT_LT(edge70, cheek.size() / 20);
   EXPECT_EQ(at80, 0u);
-  EXPECT_GT(edge80, turned.size() * 95 / 100);
+  EXPECT_GT(edge80, cheek.size() * 95 / 100);
   SegmentationParams bad;
   bad.maxViewAngle = 0;
-  EXPECT_FALSE(segmentFace(turned, h.landmarks, h.view, bad));
+  EXPECT_FALSE(segmentFace(cheek, h.landmarks, h.view, bad));
+}
+
+TEST(FaceRegions, NoisyNormalsNearTheLargestViewAngleDoNotSpeckleTheLabels) {
+  // A scan's normals scatter by a few degrees: where the skin turns near the largest view angle (75 deg),
+  // judging each point by its own normal would leave a speckle of labelled and unlabelled points along the
+  // face's sides that no shot fits in. The angle is judged by its mean over the skin around the point.
+  const FrontalHead& h = head();
+  const std::vector<SurfacePoint> cheek = leftCheek();
+  ASSERT_GT(cheek.size(), 200u);
+  // The normals turned by deg, each give or take 4 degrees (normal noise).
+  auto labelled = [&](double deg, const SegmentationParams& params) {
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 4.0);
+    auto s = segmentFace(turnedFromTheView(cheek, deg, [&] { return noise(rng); }), h.landmarks, h.view, params);
+    EXPECT_TRUE(s);
+    return s ? s->counts[static_cast<std::size_t>(FaceRegion::LeftCheek)] : std::size_t{0};
+  };
+  const SegmentationParams averaged;
+  EXPECT_GT(labelled(72, averaged), cheek.size() * 97 / 100);
+  EXPECT_LT(labelled(78, averaged), cheek.size() * 3 / 100);
+  // Each point judged by its own normal: about a quarter of them on the wrong side of the limit.
+  SegmentationParams own;
+  own.viewAngleRadius = 0;
+  EXPECT_LT(labelled(72, own), cheek.size() * 85 / 100);
+  EXPECT_GT(labelled(78, own), cheek.size() * 15 / 100);
+  for (const double bad : {-0.001, 1e-6, 0.2, std::nan("")}) {
+    SegmentationParams p;
+    p.viewAngleRadius = bad;
+    EXPECT_FALSE(segmentFace(cheek, h.landmarks, h.view, p)) << bad;
+  }
+}
+
+TEST(FaceRegions, AnIslandCutOffFromItsRegionLosesItsLabel) {
+  // The left cheek with a patch of 20 of its points moved 60 mm back along the view (as a stray point on
+  // the ear that falls inside the cheek's polygon): the patch is cut off from the cheek and loses its
+  // label; with islands kept (smallestIsland 0) it keeps it.
+  const FrontalHead& h = head();
+  std::vector<SurfacePoint> cheek = leftCheek();
+  ASSERT_GT(cheek.size(), 200u);
+  // The patch: the 20 points of the cheek nearest its first point.
+  std::vector<std::size_t> order(cheek.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const Eigen::Vector3f seed = cheek[0].x;
+  std::partial_sort(order.begin(), order.begin() + 20, order.end(), [&](std::size_t a, std::size_t b) {
+    return (cheek[a].x - seed).squaredNorm() < (cheek[b].x - seed).squaredNorm();
+  });
+  const Eigen::Vector3f back = (seed - h.view.T_W_C.translation().cast<float>()).normalized() * 0.06f;
+  std::vector<std::uint8_t> moved(cheek.size(), 0);
+  for (std::size_t k = 0; k < 20; ++k) moved[order[k]] = 1;
+  std::vector<SurfacePoint> rest, patch;
+  for (std::size_t i = 0; i < cheek.size(); ++i) {
+    if (moved[i]) {
+      SurfacePoint p = cheek[i];
+      p.x += back;
+      patch.push_back(p);
+    } else {
+      rest.push_back(cheek[i]);
+    }
+  }
+  std::vector<SurfacePoint> pts = rest;
+  pts.insert(pts.end(), patch.begin(), patch.end());
+  auto labelledPatch = [&](const SegmentationResult& r) {
+    std::size_t n = 0;
+    for (std::size_t i = rest.size(); i < pts.size(); ++i) n += r.labels[i] == FaceRegion::LeftCheek;
+    return n;
+  };
+  // Kept, the patch is labelled where the cheek's points do not hide it (those sharing its z-buffer cells).
+  SegmentationParams keep;
+  keep.smallestIsland = 0;
+  auto kept = segmentFace(pts, h.landmarks, h.view, keep);
+  ASSERT_TRUE(kept) << kept.error().message;
+  const std::size_t seen = labelledPatch(*kept);
+  EXPECT_GE(seen, 10u);
+  EXPECT_EQ(kept->islands, 0u);
+  auto s = segmentFace(pts, h.landmarks, h.view);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_EQ(labelledPatch(*s), 0u);
+  EXPECT_EQ(s->islands, seen);
+  const auto cheekIndex = static_cast<std::size_t>(FaceRegion::LeftCheek);
+  EXPECT_EQ(s->counts[cheekIndex], kept->counts[cheekIndex] - seen);
+  SegmentationParams bad;
+  bad.smallestIsland = 2;
+  EXPECT_FALSE(segmentFace(pts, h.landmarks, h.view, bad));
+  bad.smallestIsland = 0.1;
+  bad.islandCube = 0;
+  EXPECT_FALSE(segmentFace(pts, h.landmarks, h.view, bad));
 }

@@ -135,7 +135,7 @@ TEST(ShotPlan, SevenRegionsOfTheBuiltinHeadPlannedTogether) {
   expectSoundPlan(h, *square, "s-path");
   report(*hex, *square, "own regions");
   // The hexagonal layout covers at least 1.12 times what the paper's does on every region (measured 1.16
-  // on the forehead to 1.28 on the nose), and three quarters of the seven (measured 75.6 %).
+  // on the right jaw to 1.32 on the nose), and three quarters of the seven (measured 75.4 %).
   for (std::size_t i = 0; i < 7; ++i) {
     EXPECT_GT(hex->regions[i].shots.size(), square->regions[i].shots.size());
     EXPECT_GE(hex->regions[i].coverage.coveredFraction, 1.12 * square->regions[i].coverage.coveredFraction)
@@ -156,7 +156,7 @@ TEST(ShotPlan, DisksCrossingSeamsCoverMoreAndStillNeverOverlap) {
   report(*hex, *square, "across seams");
   EXPECT_GT(hex->coverage.coveredFraction, own->coverage.coveredFraction + 0.01);
   EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
-  EXPECT_GT(hex->coverage.coveredFraction, 0.76);  // measured 0.769
+  EXPECT_GT(hex->coverage.coveredFraction, 0.76);  // measured 0.771
   // Disks may reach over a seam into another treated region, never off the treated skin.
   std::vector<Eigen::Vector3d> untreated;
   for (std::size_t k = 0; k < h.points.size(); ++k) {

@@ -99,6 +99,16 @@ struct SegmentationParams {
   /// unlabelled: the landmarks cannot bound it (at the face's silhouette a few pixels hold the whole side of
   /// the head back to the ear). Points without a normal are not judged by it.
   double maxViewAngle = 75.0 * 3.14159265358979323846 / 180.0;
+  /// m: near the largest view angle a point's view angle is judged by the mean over the visible points in
+  /// the 2 x 2 x 2 cubes this wide nearest it (about this far around it on the skin), so that a scan's
+  /// normal noise does not speckle the labels along the face's sides, leaving fringes that no shot fits
+  /// in; 0: each point by its own normal.
+  double viewAngleRadius = 0.0025;
+  /// Pieces of a region cut off from its largest piece (neighbours within cubes of islandCube, m, count as
+  /// joined) that hold fewer than smallestIsland times its points get no label: a stray point on the ear
+  /// inside the cheek's polygon, islands along the face's sides. smallestIsland 0: every piece kept.
+  double islandCube = 0.004;
+  double smallestIsland = 0.1;
 };
 
 struct SegmentationResult {
@@ -107,6 +117,7 @@ struct SegmentationResult {
   std::array<std::optional<Error>, 8> regionErrors;      ///< a region that could not be built (others still labelled)
   std::size_t hidden = 0;                                ///< points not visible in the frontal view
   std::size_t edgeOn = 0;                                ///< of those, points seen beyond maxViewAngle
+  std::size_t islands = 0;                               ///< points left unlabelled as small islands
   std::array<std::vector<Eigen::Vector2d>, 8> polygons;  ///< in pixels, for display
 };
 
