@@ -7,19 +7,15 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <span>
 
 namespace skinlaser {
 namespace {
 
-Pose backedOff(const PlannedShot& shot, double distance, const Eigen::Vector3d& direction) {
-  Pose T = shot.pose.T_B_E;
-  T.translation() += distance * direction;
-  return T;
-}
-
-/// Where the tool may back away from a shot: along the skin's outward normal, else (the arm near full
-/// stretch, above the forehead, where going out along the normal stretches it further) turned 30 and then
-/// 60 degrees from the normal towards the shoulder, which shortens the reach. Every one leaves the skin.
+/// Where the tool may back away from a shot, `distance` out: along the skin's outward normal, else (the
+/// arm near full stretch, above the forehead, where going out along the normal stretches it further)
+/// turned 30 and then 60 degrees from the normal towards the shoulder, which shortens the reach. Every one
+/// leaves the skin.
 std::vector<Eigen::Vector3d> retreatDirections(const PlannedShot& shot, const DhParams& dh) {
   const Eigen::Vector3d n = shot.normal.normalized();
   std::vector<Eigen::Vector3d> out{n};
@@ -31,6 +27,35 @@ std::vector<Eigen::Vector3d> retreatDirections(const PlannedShot& shot, const Dh
   for (const double deg : {30.0, 60.0}) {
     const double a = deg * std::numbers::pi / 180.0;
     out.push_back(std::cos(a) * n + std::sin(a) * in);
+  }
+  return out;
+}
+
+/// The flange poses the tool may back away to from a shot, in the order they are tried: each retreat
+/// direction at each of `distances`; then, for a shot beside a wrist singularity (where every way out
+/// moves the wrist's axis onto the beam), the focal point straight out along the normal while the tool
+/// turns about it by 5 or 10 degrees, about one of 8 axes across the beam.
+std::vector<Pose> retreatPoses(const PlannedShot& shot, const DhParams& dh, std::span<const double> distances,
+                               const Pose& T_E_L) {
+  std::vector<Pose> out;
+  for (const Eigen::Vector3d& direction : retreatDirections(shot, dh)) {
+    for (const double d : distances) {
+      Pose T = shot.pose.T_B_E;
+      T.translation() += d * direction;
+      out.push_back(T);
+    }
+  }
+  const Eigen::Matrix3d& R = shot.pose.T_B_E.linear();
+  const Eigen::Vector3d pL = T_E_L.translation(), focus = shot.pose.T_B_E * pL;
+  const Eigen::Vector3d beam = R * T_E_L.linear().col(2), u = beam.unitOrthogonal(), v = beam.cross(u);
+  const Eigen::Vector3d n = shot.normal.normalized();
+  for (const double deg : {5.0, 10.0}) {
+    for (int k = 0; k < 8; ++k) {
+      const double phi = 2 * std::numbers::pi * k / 8;
+      const Eigen::Matrix3d turned =
+          Eigen::AngleAxisd(deg * std::numbers::pi / 180.0, std::cos(phi) * u + std::sin(phi) * v) * R;
+      for (const double d : distances) out.push_back(makePose(turned, focus + d * n - turned * pL));
+    }
   }
   return out;
 }
@@ -78,25 +103,23 @@ class Planner {
   }
 
   /// Joint move to the shot's approach pose, then straight down to the shot; where the approach pose or the
-  /// line down cannot be used (the arm near full stretch above the forehead), closer ones are tried.
+  /// line down cannot be used (the arm near full stretch above the forehead, the wrist beside its
+  /// singularity), the other retreat poses are tried.
   Expected<Joints> approach(const PlannedShot& shot, std::size_t region, std::size_t index, const std::string& name,
                             const std::string& what) {
     std::optional<Error> first;
-    for (const Eigen::Vector3d& direction : retreatDirections(shot, m_p.line.dh)) {
-      for (const double d : backOffDistances()) {
-        const Pose above = backedOff(shot, d, direction);
-        auto q = findReachable(above, *shot.joints, m_p.line.limits, m_p.approachMargins, m_p.line.dh);
-        if (!q) {
-          if (!first) first = Error{q.error().code, "approach pose: " + q.error().message};
-          continue;
-        }
-        const std::size_t before = m_out.steps.size();
-        joint(*q, region, name + ": " + what);
-        auto down = line(above, shot.pose.T_B_E, *q, m_p.toolSpeed, region, index, shotName(name, index));
-        if (down) return down;
-        m_out.steps.resize(before);
-        if (!first) first = down.error();
+    for (const Pose& above : retreatPoses(shot, m_p.line.dh, backOffDistances(), m_p.T_E_L)) {
+      auto q = findReachable(above, *shot.joints, m_p.line.limits, m_p.approachMargins, m_p.line.dh);
+      if (!q) {
+        if (!first) first = Error{q.error().code, "approach pose: " + q.error().message};
+        continue;
       }
+      const std::size_t before = m_out.steps.size();
+      joint(*q, region, name + ": " + what);
+      auto down = line(above, shot.pose.T_B_E, *q, m_p.toolSpeed, region, index, shotName(name, index));
+      if (down) return down;
+      m_out.steps.resize(before);
+      if (!first) first = down.error();
     }
     return makeError(first->code, name + ": approach of shot " + std::to_string(index + 1) + ": " + first->message);
   }
@@ -114,16 +137,14 @@ class Planner {
     return pieces->back().move.end;
   }
 
-  /// A straight move back out along the shot's normal (closer distances, then directions turned towards
-  /// the shoulder, tried when the full one fails).
+  /// A straight move back out along the shot's normal (closer distances, then the other retreat poses,
+  /// tried when the full one fails).
   Expected<void> backOut(const PlannedShot& shot, const Joints& q, std::size_t region, const std::string& what) {
     std::optional<Error> first;
-    for (const Eigen::Vector3d& direction : retreatDirections(shot, m_p.line.dh)) {
-      for (const double d : backOffDistances()) {
-        auto out = line(shot.pose.T_B_E, backedOff(shot, d, direction), q, m_p.toolSpeed, region, std::nullopt, what);
-        if (out) return {};
-        if (!first) first = out.error();
-      }
+    for (const Pose& out : retreatPoses(shot, m_p.line.dh, backOffDistances(), m_p.T_E_L)) {
+      auto moved = line(shot.pose.T_B_E, out, q, m_p.toolSpeed, region, std::nullopt, what);
+      if (moved) return {};
+      if (!first) first = moved.error();
     }
     return tl::unexpected(*first);
   }

@@ -248,6 +248,52 @@ TEST(TreatmentMotion, WhereTheNormalLeadsOutOfReachTheToolBacksAwayTowardsTheSho
   }
 }
 
+TEST(TreatmentMotion, BesideTheWristSingularityTheToolTurnsAboutTheFocusAsItBacksOut) {
+  // A shot just clear of the wrist singularity where every straight way out (along the normal or leaning
+  // towards the shoulder, 50, 25 or 10 mm) brings the wrist's axis nearer the beam than the driver takes a
+  // target (as happens beside a row's shot whose line to the next passes the singularity: a hop).
+  const Joints a = {0.3, -1.8, 1.0, -2.0, -0.09, 0.5};
+  const PlannedShot shot = shotAt(a);
+  const Eigen::Vector3d n = shot.normal, shoulder(0, 0, DhParams::ur5().d[0]);
+  Eigen::Vector3d in = shoulder - shot.pose.T_B_E.translation();
+  in = (in - in.dot(n) * n).normalized();
+  for (const double degrees : {0.0, 30.0, 60.0}) {
+    const Eigen::Vector3d out = std::cos(degrees * M_PI / 180) * n + std::sin(degrees * M_PI / 180) * in;
+    for (const double d : {0.05, 0.025, 0.01}) {
+      Pose T = shot.pose.T_B_E;
+      T.translation() += d * out;
+      ASSERT_FALSE(planCheckedLine(shot.pose.T_B_E, T, a, 0.04, TreatmentMotionParams{}))
+          << degrees << " degrees, " << d << " m: the straight way out is clear";
+    }
+  }
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "right_cheek";
+  // Reached along the row from a shot on the same arm branch, farther from the singularity.
+  Joints before = a;
+  before[4] = -0.2;
+  r.shots = {shotAt(before), shot};
+  plan.regions.push_back(r);
+  auto motion = planTreatmentMotion(plan, kStart);
+  ASSERT_TRUE(motion) << motion.error().message;
+  ASSERT_EQ(motion->steps.size(), 5u);  // approach, the two shots, retract, return
+  const MotionStep& retract = motion->steps[3];
+  EXPECT_EQ(retract.what, "right_cheek: retract");
+  EXPECT_NEAR(motion->steps[2].q[4], a[4], 1e-6);  // at the shot on the plan's branch
+  // The retract's target: the focal point (here the flange's origin) straight out along the normal, the
+  // tool turned 5 or 10 degrees about it, the wrist clear of its singularity.
+  {
+    const MotionStep& m = retract;
+    const Pose T = forwardKinematics(m.q);
+    const Eigen::Vector3d moved = T.translation() - shot.pose.T_B_E.translation();
+    EXPECT_GE(moved.dot(n), 0.01 - 1e-9);
+    EXPECT_LT((moved - moved.dot(n) * n).norm(), 1e-9);
+    const double turn = Eigen::AngleAxisd(shot.pose.T_B_E.linear().transpose() * T.linear()).angle() * 180 / M_PI;
+    EXPECT_TRUE(std::abs(turn - 5) < 1e-6 || std::abs(turn - 10) < 1e-6) << turn;
+    EXPECT_GE(singularityMeasure(m.q).wrist, SingularityMargins{}.wrist);
+  }
+}
+
 TEST(TreatmentMotion, APlanWithoutReachableShotsIsRefused) {
   ShotPlan plan;
   RegionPlan r;

@@ -16,7 +16,9 @@
 // Where an approach or back-out pose at the full distance cannot be used (near the edge of the reach, as
 // above the forehead with the arm almost stretched), half and a fifth of it are tried, then the same
 // along directions turned 30 and 60 degrees from the normal towards the shoulder (which shortens the
-// reach; each still leaves the skin).
+// reach; each still leaves the skin); then, for a shot beside the wrist singularity where every straight
+// way out brings the wrist's axis onto the beam, the focal point straight out along the normal while the
+// tool turns 5 or 10 degrees about it.
 // Then a joint move to the start joints. Unreachable shots (no joints in the plan) are left out. A step
 // that cannot be made safe (an approach pose out of reach, a hop that cannot be made) is an error naming
 // the region and the shot: nothing has moved yet.
