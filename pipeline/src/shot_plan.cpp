@@ -132,13 +132,30 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
       shot.pose = *pose;
       rp.shots.push_back(std::move(shot));
     }
-    if (params.checkReachability) detail::reachRegionShots(rp, params);
     for (std::size_t i = 1; i < rp.shots.size(); ++i) {
       rp.pathLength += (rp.shots[i].position - rp.shots[i - 1].position).norm();
     }
     for (const PlannedShot& shot : rp.shots) planned.insert(shot.position);
     rp.treatmentTime = static_cast<double>(rp.shots.size()) / params.repetitionRate;
     plan.regions.push_back(std::move(rp));
+  }
+  // Each region's joints from the plan's seed, independent of the other regions': in parallel, the
+  // regions with the most shots first.
+  if (params.checkReachability) {
+    std::vector<std::size_t> order(plan.regions.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return plan.regions[a].shots.size() > plan.regions[b].shots.size();
+    });
+#pragma omp parallel for schedule(dynamic, 1)
+    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(order.size()); ++i) {
+      RegionPlan& rp = plan.regions[order[static_cast<std::size_t>(i)]];
+      try {  // nothing may leave the parallel loop
+        detail::reachRegionShots(rp, params);
+      } catch (const std::exception& e) {
+        rp.error = Error{ErrorCode::Degenerate, rp.name + ": reachability check failed: " + e.what()};
+      }
+    }
   }
   // Coverage of each region by every shot of the plan (disks may reach over a seam), and of them all.
   std::vector<ShotDisk> all;
