@@ -8,6 +8,8 @@
 #include <string>
 #include <unordered_map>
 
+#include "spacing_grid.hpp"
+
 namespace skinlaser {
 
 namespace {
@@ -181,11 +183,7 @@ bool PolygonBands::inside(const Eigen::Vector2d& p) const {
 
 namespace {
 
-std::uint64_t cubeKey(const Eigen::Vector3i& c) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.x()) & 0x1fffff) << 42) |
-         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.y()) & 0x1fffff) << 21) |
-         static_cast<std::uint64_t>(static_cast<std::uint32_t>(c.z()) & 0x1fffff);
-}
+using detail::cubeKey;
 
 /// Each region's pieces (its points' cubes of params.islandCube, joined to their 26 neighbours); the
 /// points of the pieces smaller than params.smallestIsland times the largest lose their label. Returns
@@ -199,7 +197,7 @@ std::size_t dropIslands(std::span<const SurfacePoint> points, std::vector<FaceRe
   std::size_t dropped = 0;
   for (const std::vector<std::size_t>& in : members) {
     if (in.empty()) continue;
-    std::unordered_map<std::uint64_t, int> cubes;
+    std::unordered_map<std::int64_t, int> cubes;
     std::vector<int> cubeOf(in.size());
     std::vector<Eigen::Vector3i> cells;
     for (std::size_t k = 0; k < in.size(); ++k) {
@@ -355,7 +353,7 @@ Expected<SegmentationResult> segmentFace(std::span<const SurfacePoint> points, c
       if (visible[i] && std::isfinite(cosine[i]) && cosine[i] <= cosNear && cosine[i] >= cosFar - 1e-6)
         near.push_back(i);
     }
-    std::unordered_map<std::uint64_t, std::pair<double, int>> cubes;
+    std::unordered_map<std::int64_t, std::pair<double, int>> cubes;
     cubes.reserve(near.size());
     for (const std::size_t i : near) {
       auto& [sum, n] = cubes[cubeKey((points[i].x.cast<double>() / h).array().floor().cast<int>())];

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace skinlaser::detail {
@@ -46,9 +47,9 @@ class RegionReach {
     m_motion.T_E_L = params.tool.T_E_L;
   }
 
-  /// The shot's beam along the normal (its pose as laid out), then tilted, smallest tilt first.
-  std::vector<Beam> beams(const PlannedShot& shot) const {
-    std::vector<Beam> out{{shot.pose, 0.0, -1}};
+  /// The shot's beam tilted off the normal, smallest tilt first, after those in `out` (its beam along the
+  /// normal, the pose as laid out).
+  void addTilted(const PlannedShot& shot, std::vector<Beam>& out) const {
     const Eigen::Vector3d u = shot.normal.unitOrthogonal(), v = shot.normal.cross(u);
     for (double tilt = kTiltStep; tilt <= m_p.maxBeamTilt + 1e-12; tilt += kTiltStep) {
       for (int j = 0; j < kTiltDirections; ++j) {
@@ -58,7 +59,6 @@ class RegionReach {
         if (auto pose = toolPoseForShot(shot.position, n, m_p.tool)) out.push_back({*pose, tilt, j});
       }
     }
-    return out;
   }
 
   /// The beam's joints from the previous shot's choice (any branch near the seed for the first shot).
@@ -79,7 +79,7 @@ class RegionReach {
   }
 
   /// The first of the beams (of those tilted in `direction`, if given) that is followed.
-  std::optional<Choice> firstFollowed(const std::vector<Beam>& beams, const std::optional<Choice>& previous,
+  std::optional<Choice> firstFollowed(std::span<const Beam> beams, const std::optional<Choice>& previous,
                                       bool move = true, std::optional<int> direction = std::nullopt) const {
     for (const Beam& b : beams) {
       if (direction && b.direction != *direction) continue;
@@ -111,11 +111,17 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
   bool previousInRow = false;  // the previous shot was on the row of the one before it
   for (PlannedShot& shot : region.shots) {
     if (!shot.unreachable.empty()) continue;
-    std::vector<Beam> beams = reach.beams(shot);
+    // The beam along the normal first; the tilted ones only if it will not do.
+    std::vector<Beam> beams{{shot.pose, 0.0, -1}};
     // Between rows the treatment may hop (the moves along a row are the ones to keep).
     const bool sameRow = previousShot && previousShot->row == shot.row;
     std::optional<Choice> choice = reach.firstFollowed(beams, previous, sameRow);
+    if (!choice) {
+      reach.addTilted(shot, beams);
+      choice = reach.firstFollowed(std::span(beams).subspan(1), previous, sameRow);
+    }
     if (!choice && sameRow) {
+      if (previousBeams.size() == 1) reach.addTilted(*previousShot, previousBeams);
       // Another usable tilt for the previous shot of the row, from the one before it, that lets this one
       // follow tilted the same way (the two go round what lies between them on the same side).
       for (std::size_t k = 1; k < previousBeams.size() && !choice; ++k) {
