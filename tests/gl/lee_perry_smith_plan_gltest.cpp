@@ -12,6 +12,7 @@
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/face_landmarks.hpp"
 #include "pipeline/mesh.hpp"
+#include "pipeline/plan_json.hpp"
 #include "pipeline/shot_plan.hpp"
 #include "pipeline/shot_zones.hpp"
 #include "render/camera.hpp"
@@ -153,4 +154,21 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
     dump.points.push_back(p);
   }
   EXPECT_TRUE(writeCloud(std::string(LASER_TEST_OUT) + "/lee_perry_smith_regions.ply", dump));
+  // And the hex plan's shots in the head's frame, for a look (`skinlaser snapshot --cloud
+  // test-output/lee_perry_smith_regions.ply --plan test-output/lee_perry_smith_plan.json`; poses stay in B).
+  ShotPlan inHead = *hex;
+  const Pose T_H_B = T_B_H.inverse();
+  for (RegionPlan& r : inHead.regions) {
+    for (PlannedShot& s : r.shots) {
+      s.position = T_H_B * s.position;
+      s.normal = T_H_B.linear() * s.normal;
+    }
+  }
+  EXPECT_TRUE(writePlanJson(std::string(LASER_TEST_OUT) + "/lee_perry_smith_plan.json", inHead, {}));
+  // The labelled cloud in B, as the plan saw it.
+  Cloud segments;
+  segments.hasColors = segments.hasNormals = true;
+  segments.points = points;
+  for (const FaceRegion label : segmented->labels) segments.labels.push_back(static_cast<std::int32_t>(label));
+  EXPECT_TRUE(writeCloud(std::string(LASER_TEST_OUT) + "/lee_perry_smith_segments.ply", segments));
 }

@@ -173,8 +173,7 @@ TEST(Reconstruction, LeePerrySmithFromSevenSimulatedViewsWithRobotPoseErrors) {
   ASSERT_TRUE(mesh) << mesh.error().message;
   // To metres, the origin between the eyes (as lee_perry_smith_plan_gltest seats it).
   transformMesh(*mesh, 0.042, Eigen::Matrix3d::Identity(), -0.042 * Eigen::Vector3d(-0.09, 1.10, 2.59));
-  // Measured: views within 0.21 mm and 0.18 degrees, RMS 0.21 mm, largest hole 2.04 mm (target 2 mm) at the
-  // side of the head in front of the left ear, 91 mm behind the eyes, which the cheek's polygon (landmarks
-  // 15-12 to 45) still reaches.
-  reconstructSimulatedHead(*mesh, "lee_perry_smith", {.registrationMm = 0.3, .registrationDeg = 0.2, .hole = 0.003});
+  // Measured: views within 0.21 mm and 0.18 degrees, RMS 0.21 mm, largest hole 1.91 mm (target 2 mm) at the
+  // side of the nose.
+  reconstructSimulatedHead(*mesh, "lee_perry_smith", {});
 }
