@@ -35,7 +35,7 @@ bool clearlyFollowed(const Joints& a, const Joints& b) {
     if (std::abs(a[i] - b[i]) > kNearJoints) return false;
   }
   for (const Joints& q : {a, b}) {
-    const SingularityMeasure m = singularityMeasure(q);
+    const SingularityMeasure m = singularityDistances(q);
     if (m.wrist < kClearWrist || m.elbow < kClearElbow || m.shoulder < kClearShoulder) return false;
   }
   return true;

@@ -1,6 +1,7 @@
 #include "pipeline/ur5_kinematics.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -63,7 +64,8 @@ DhParams DhParams::ur5() {
 }
 
 double wrapToPi(double angle) {
-  double r = std::remainder(angle, kTwoPi);  // [-pi, pi]
+  if (angle > -std::numbers::pi && angle <= std::numbers::pi) return angle;  // what remainder would give
+  double r = std::remainder(angle, kTwoPi);                                  // [-pi, pi]
   if (r <= -std::numbers::pi) r += kTwoPi;
   return r;
 }
@@ -92,8 +94,23 @@ Eigen::Matrix<double, 6, 6> jacobian(const Joints& q, const DhParams& dh) {
   return J;
 }
 
-std::vector<Joints> inverseKinematics(const Pose& T, const Joints& seed, const DhParams& dh) {
-  std::vector<Joints> solutions;
+namespace {
+
+/// At most 8 solutions, without allocating (inverse kinematics runs on every sample of every checked move).
+struct Solutions {
+  std::array<Joints, 8> q;
+  std::size_t size = 0;
+  Joints* begin() { return q.data(); }
+  Joints* end() { return q.data() + size; }
+  const Joints* begin() const { return q.data(); }
+  const Joints* end() const { return q.data() + size; }
+  bool empty() const { return size == 0; }
+  void push_back(const Joints& j) { q[size++] = j; }
+};
+
+/// The distinct solutions, nearest `seed` first.
+Solutions solveIk(const Pose& T, const Joints& seed, const DhParams& dh) {
+  Solutions solutions;
   if (!isFinite(T)) return solutions;
   const Eigen::Matrix3d R = T.linear();
   const Eigen::Vector3d p = T.translation();
@@ -146,25 +163,35 @@ std::vector<Joints> inverseKinematics(const Pose& T, const Joints& seed, const D
   return solutions;
 }
 
+}  // namespace
+
+std::vector<Joints> inverseKinematics(const Pose& T, const Joints& seed, const DhParams& dh) {
+  const Solutions solutions = solveIk(T, seed, dh);
+  return {solutions.begin(), solutions.end()};
+}
+
 std::optional<Joints> closestIkSolution(const Pose& T_B_E, const Joints& seed, const DhParams& dh) {
   const std::vector<Joints> solutions = inverseKinematics(T_B_E, seed, dh);
   if (solutions.empty()) return std::nullopt;
   return solutions.front();
 }
 
-namespace {
-
-/// The three distances of singularityMeasure, without the manipulability.
 SingularityMeasure singularityDistances(const Joints& q, const DhParams& dh) {
-  const std::array<Pose, 7> frames = jointFrames(q, dh);
   SingularityMeasure m;
-  m.wrist = std::abs(std::sin(q[4] + dh.thetaOffset[4]));
-  m.elbow = std::abs(std::sin(q[2] + dh.thetaOffset[2]));
-  // The wrist point (origin of frame 5) along x1, the horizontal axis normal to the plane of z0 and z1.
-  const Eigen::Vector3d x1 = frames[1].linear().col(0);
-  m.shoulder = std::abs(x1.dot(frames[5].translation() - frames[1].translation()));
+  std::array<double, 6> th;
+  for (int i = 0; i < 6; ++i) th[i] = q[i] + dh.thetaOffset[i];
+  m.wrist = std::abs(std::sin(th[4]));
+  m.elbow = std::abs(std::sin(th[2]));
+  // The wrist point (origin of frame 5) along x1, the horizontal axis normal to the plane of z0 and z1. In
+  // frame 1 joints 2 and 3 turn about z1 and frame 4 is turned by th2 + th3 + th4 about it, then by
+  // alpha4 = pi/2 about x: the wrist point lies a2 (c2, s2) + a3 (c23, s23) + d4 z1 + d5 (s234, -c234) from
+  // the origin of frame 1.
+  const double th23 = th[1] + th[2], th234 = th23 + th[3];
+  m.shoulder = std::abs(dh.a[1] * std::cos(th[1]) + dh.a[2] * std::cos(th23) + dh.d[4] * std::sin(th234));
   return m;
 }
+
+namespace {
 
 bool clearOf(const SingularityMeasure& m, const SingularityMargins& margins) {
   return m.wrist >= margins.wrist && m.elbow >= margins.elbow && m.shoulder >= margins.shoulder;
@@ -186,7 +213,7 @@ Expected<Joints> reachableSolution(const Pose& T_B_E, const Joints& seed, const 
   for (double s : seed) {
     if (!std::isfinite(s)) return makeError(ErrorCode::InvalidArgument, "seed joints are not finite");
   }
-  const std::vector<Joints> solutions = inverseKinematics(T_B_E, seed, dh);
+  const Solutions solutions = solveIk(T_B_E, seed, dh);
   if (solutions.empty()) {
     const Eigen::Vector3d p05 = T_B_E.translation() - dh.d[5] * T_B_E.linear().col(2);
     const double axisDistance = std::hypot(p05.x(), p05.y());
@@ -203,7 +230,7 @@ Expected<Joints> reachableSolution(const Pose& T_B_E, const Joints& seed, const 
   }
   // Among the solutions, shifted by 2*pi where that brings a joint inside its limits: the nearest one (which
   // must be clear of the singularities), or with anyBranch the nearest of those that are clear.
-  std::vector<Joints> inside;
+  Solutions inside;
   int limitJoint = -1;
   double limitValue = 0;
   for (Joints q : solutions) {
@@ -227,7 +254,7 @@ Expected<Joints> reachableSolution(const Pose& T_B_E, const Joints& seed, const 
     if (clearOf(singularityDistances(q, dh), margins)) return q;
     if (!anyBranch) break;  // the nearest is the one to follow
   }
-  const std::optional<Joints> nearestInside = inside.empty() ? std::nullopt : std::optional(inside.front());
+  const std::optional<Joints> nearestInside = inside.empty() ? std::nullopt : std::optional(inside.q[0]);
   if (!nearestInside) {
     return makeError(ErrorCode::Unreachable,
                      fmt("joint limit: joint %d needs %.4f rad, outside [%.4f, %.4f] rad in every solution",

@@ -249,6 +249,29 @@ TEST(Ur5Kinematics, JointLimitIsReported) {
   EXPECT_LT(wrappedDistance(*ok, q), 1e-12);
 }
 
+TEST(Ur5Kinematics, SingularityDistancesInClosedFormMatchTheFrames) {
+  // The shoulder distance as its definition says: the wrist point (origin of frame 5) along x1, from the
+  // origin of frame 1; on the UR5 and on an arm with other lengths and joint offsets.
+  DhParams other = DhParams::ur5();
+  other.a = {0.0, -0.61, -0.57, 0.0, 0.0, 0.0};
+  other.d = {0.128, 0.0, 0.0, 0.164, 0.116, 0.092};
+  other.thetaOffset = {0.01, -0.02, 0.015, 0.0, -0.01, 0.02};
+  std::mt19937 rng(9);
+  for (const DhParams& dh : {DhParams::ur5(), other}) {
+    for (int n = 0; n < 200; ++n) {
+      const Joints q = randomJoints(rng);
+      const std::array<Pose, 7> frames = jointFrames(q, dh);
+      const double shoulder =
+          std::abs(frames[1].linear().col(0).dot(frames[5].translation() - frames[1].translation()));
+      const SingularityMeasure m = singularityDistances(q, dh);
+      EXPECT_NEAR(m.shoulder, shoulder, 1e-12);
+      EXPECT_NEAR(m.wrist, std::abs(std::sin(q[4] + dh.thetaOffset[4])), 1e-15);
+      EXPECT_NEAR(m.elbow, std::abs(std::sin(q[2] + dh.thetaOffset[2])), 1e-15);
+      EXPECT_EQ(m.manipulability, 0.0);
+    }
+  }
+}
+
 TEST(Ur5Kinematics, ManipulabilityFactorsIntoTheThreeSingularities) {
   // det J = a2 a3 s3 s5 (a2 c2 + a3 c23 + d5 s234) for the UR geometry, so |det J| is the product.
   const DhParams dh = DhParams::ur5();

@@ -66,6 +66,9 @@ struct SingularityMeasure {
   double manipulability = 0;  ///< |det J| = sqrt(det(J J^T))
 };
 SingularityMeasure singularityMeasure(const Joints& q, const DhParams& dh = DhParams::ur5());
+/// The same without the manipulability (left 0): the three distances in closed form (the UR structure, as
+/// inverseKinematics assumes), for checks on every sample of a path.
+SingularityMeasure singularityDistances(const Joints& q, const DhParams& dh = DhParams::ur5());
 
 /// How close to a singularity a reachable pose may be and still be accepted.
 struct SingularityMargins {
