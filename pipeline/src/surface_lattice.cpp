@@ -15,20 +15,36 @@ class Surface {
   LatticeSite at(double s, double t) const { return {s, t, m_frame.toWorld(s, t, m_raster.height(s, t))}; }
   bool inGrid(const LatticeSite& p) const { return m_raster.inGrid(p.s, p.t); }
 
-  /// The point one chord `d` from `from` along the parameter-space direction (ds, dt) (unit), by bisection.
+  /// The point one chord `d` from `from` along the parameter-space direction (ds, dt) (unit): the root of
+  /// chord(u) - d for the parameter distance u in (0, d] (the chord over a parameter distance d is at least
+  /// d), by the secant method kept inside the bracket (bisecting when a step would leave it), to a part in
+  /// 1e11 of d.
   LatticeSite along(const LatticeSite& from, double ds, double dt, double d) const {
-    double lo = 0, hi = d;          // the chord over a parameter distance d is at least d
-    for (int i = 0; i < 36; ++i) {  // to a part in 7e10 of d
-      const double mid = 0.5 * (lo + hi);
-      ((at(from.s + mid * ds, from.t + mid * dt).x - from.x).norm() < d ? lo : hi) = mid;
+    auto excess = [&](double u) { return (at(from.s + u * ds, from.t + u * dt).x - from.x).norm() - d; };
+    double lo = 0, hi = d, gLo = -d, gHi = excess(d);
+    double u = hi, g = gHi;
+    for (int i = 0; i < 60 && std::abs(g) > 1e-11 * d && hi - lo > 1e-13 * d; ++i) {
+      double next = lo - gLo * (hi - lo) / (gHi - gLo);
+      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+      u = next;
+      g = excess(u);
+      // Illinois: halve the end that stays, so that the secant does not creep towards the root from one side.
+      if (g < 0) {
+        if (gLo < 0 && i > 0 && lo > 0) gHi *= 0.5;
+        lo = u;
+        gLo = g;
+      } else {
+        if (gHi >= 0 && i > 0) gLo *= 0.5;
+        hi = u;
+        gHi = g;
+      }
     }
-    return at(from.s + hi * ds, from.t + hi * dt);
+    return at(from.s + u * ds, from.t + u * dt);
   }
 
   /// The point at distance d1 from p1 and d2 from p2, found by Newton's method from the guess (s, t).
   std::optional<LatticeSite> atDistances(const LatticeSite& p1, double d1, const LatticeSite& p2, double d2, double s,
                                          double t) const {
-    const double e = m_raster.cell();
     for (int it = 0;; ++it) {
       const LatticeSite q = at(s, t);
       const Eigen::Vector3d r1 = q.x - p1.x, r2 = q.x - p2.x;
@@ -36,8 +52,13 @@ class Surface {
       // Converged when both distances are right to a part in 1e8 (a few tenths of a nanometre).
       if (std::abs(f[0]) < 2e-8 * d1 * d1 && std::abs(f[1]) < 2e-8 * d2 * d2) return q;
       if (it == 30) return std::nullopt;
-      const Eigen::Vector3d xs = (at(s + e, t).x - at(s - e, t).x) / (2 * e);
-      const Eigen::Vector3d xt = (at(s, t + e).x - at(s, t - e).x) / (2 * e);
+      // The surface's tangents, by central differences of the height a cell either way (with the slopes of
+      // the bilinear patch alone, which jump from cell to cell, the built-in head's lattices came out
+      // different and its plan 8 shots short).
+      const double e = m_raster.cell();
+      const double hs = (m_raster.height(s + e, t) - m_raster.height(s - e, t)) / (2 * e);
+      const double ht = (m_raster.height(s, t + e) - m_raster.height(s, t - e)) / (2 * e);
+      const Eigen::Vector3d xs = m_frame.a + hs * m_frame.n, xt = m_frame.b + ht * m_frame.n;
       Eigen::Matrix2d j;
       j << 2 * r1.dot(xs), 2 * r1.dot(xt), 2 * r2.dot(xs), 2 * r2.dot(xt);
       const double det = j.determinant();
