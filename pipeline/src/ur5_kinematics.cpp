@@ -14,8 +14,8 @@ constexpr double kIkRange = 2 * std::numbers::pi;  // solutions are wrapped into
 constexpr double kBoundaryTolerance = 1e-10;       // rounding slack at the workspace boundary (cos, disc)
 constexpr double kWristDegenerate = 1e-12;         // |sin q5| below this: q6 is free
 
-Pose dhTransform(double theta, double d, double a, double alpha) {
-  const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(alpha), sa = std::sin(alpha);
+/// A_i from the cosines and sines of its joint angle and twist.
+Pose dhTransform(double ct, double st, double d, double a, double ca, double sa) {
   Pose A = Pose::Identity();
   A.matrix() << ct, -st * ca, st * sa, a * ct,  //
       st, ct * ca, -ct * sa, a * st,            //
@@ -25,7 +25,7 @@ Pose dhTransform(double theta, double d, double a, double alpha) {
 }
 
 Pose dhJoint(const DhParams& dh, int i, double theta) {
-  return dhTransform(theta, dh.d[i], dh.a[i], dh.alpha[i]);
+  return dhTransform(std::cos(theta), std::sin(theta), dh.d[i], dh.a[i], std::cos(dh.alpha[i]), std::sin(dh.alpha[i]));
 }
 
 bool isFinite(const Pose& T) {
@@ -123,10 +123,20 @@ Solutions solveIk(const Pose& T, const Joints& seed, const DhParams& dh) {
   if (disc < -kBoundaryTolerance) return solutions;
   disc = std::max(disc, 0.0);
   const double phi = std::atan2(p05.y(), p05.x());
+  // The twists' cosines and sines of the joints whose transforms are undone below.
+  std::array<double, 6> ca{}, sa{};
+  for (const int i : {0, 4, 5}) {
+    ca[i] = std::cos(dh.alpha[i]);
+    sa[i] = std::sin(dh.alpha[i]);
+  }
+  auto joint = [&](int i, double theta) {
+    return dhTransform(std::cos(theta), std::sin(theta), dh.d[i], dh.a[i], ca[i], sa[i]);
+  };
 
   for (const double shoulder : {1.0, -1.0}) {
     const double th1 = phi + std::atan2(d4, shoulder * std::sqrt(disc));
     const double s1 = std::sin(th1), c1 = std::cos(th1);
+    const Pose T1E = dhTransform(c1, s1, dh.d[0], dh.a[0], ca[0], sa[0]).inverse() * T;
     // z1 expressed in the flange frame is (s5 c6, -s5 s6, c5).
     const double vx = R(0, 0) * s1 - R(1, 0) * c1;
     const double vy = R(0, 1) * s1 - R(1, 1) * c1;
@@ -136,8 +146,7 @@ Solutions solveIk(const Pose& T, const Joints& seed, const DhParams& dh) {
       const double th5 = std::atan2(wrist * s5abs, vz);
       const double th6 = s5abs < kWristDegenerate ? seed[5] + dh.thetaOffset[5] : std::atan2(-vy * wrist, vx * wrist);
       // Planar 2-3-4 chain in frame 1.
-      const Pose T14 =
-          dhJoint(dh, 0, th1).inverse() * T * dhJoint(dh, 5, th6).inverse() * dhJoint(dh, 4, th5).inverse();
+      const Pose T14 = T1E * joint(5, th6).inverse() * joint(4, th5).inverse();
       const double x = T14.translation().x(), y = T14.translation().y();
       double c3 = (x * x + y * y - a2 * a2 - a3 * a3) / (2 * a2 * a3);
       if (std::abs(c3) > 1 + kBoundaryTolerance) continue;
