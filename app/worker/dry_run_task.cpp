@@ -147,9 +147,8 @@ DryRunParams dryRunParams(const CellConfig& config) {
 Expected<DryRunSummary> runDryRun(const ShotPlan& plan, const DryRunParams& params,
                                   const std::function<void(const std::string&)>& progressLine, DryRunProgress& progress,
                                   const std::atomic<bool>& cancel) {
-  const TreatmentMotionParams& m = params.motion;
-  if (!(m.toolSpeed > 0) || !(m.toolAcceleration > 0) || !(m.approachDistance >= 0))
-    return makeError(ErrorCode::InvalidArgument, "dry run: tool speed and acceleration must be positive");
+  if (auto valid = validateMotionParams(params.motion); !valid)
+    return makeError(ErrorCode::InvalidArgument, "dry run: " + valid.error().message);
   DryRun run(params, progressLine, progress, cancel);
   return run.run(plan);
 }

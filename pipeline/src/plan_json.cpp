@@ -1,5 +1,6 @@
 #include "pipeline/plan_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -119,6 +120,16 @@ Expected<PlanFile> planFromJson(const json& root, const std::string& path) {
   if (!(out.info.spotDiameter > 0 && out.info.spotDiameter < 0.05))
     return makeError(ErrorCode::FileCorrupt, path + ": spot_diameter missing or out of range");
   if (const auto c = root.find("coverage"); c != root.end() && c->is_object()) out.plan.coverage = coverageFromJson(*c);
+  if (const auto tcp = root.find("laser_tcp"); tcp != root.end() && !tcp->is_null()) {
+    UrPose v;
+    bool ok = tcp->is_array() && tcp->size() == 6;
+    for (std::size_t k = 0; ok && k < 6; ++k) {
+      ok = (*tcp)[k].is_number() && std::isfinite((*tcp)[k].get<double>());
+      if (ok) v.v[k] = (*tcp)[k].get<double>();
+    }
+    if (!ok) return makeError(ErrorCode::FileCorrupt, path + ": laser_tcp is not 6 finite numbers");
+    out.T_E_L = fromUrPose(v);
+  }
   const auto regions = root.find("regions");
   if (regions == root.end() || !regions->is_array())
     return makeError(ErrorCode::FileCorrupt, path + ": no regions array");
@@ -126,6 +137,9 @@ Expected<PlanFile> planFromJson(const json& root, const std::string& path) {
     if (!j.is_object()) return makeError(ErrorCode::FileCorrupt, path + ": a region is not an object");
     auto r = regionFromJson(j);
     if (!r) return makeError(ErrorCode::FileCorrupt, path + ": " + r.error().message);
+    if (out.T_E_L) {
+      for (PlannedShot& shot : r->shots) shot.pose.T_B_L = shot.pose.T_B_E * *out.T_E_L;
+    }
     out.plan.regions.push_back(std::move(*r));
   }
   return out;
@@ -201,6 +215,16 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
                    {"shots", shots}};
     regions.push_back(region);
   }
+  // The focal frame in the flange, as every shot's T_B_E^-1 T_B_L gives it (the same for all: a tilt or a
+  // roll turns both poses), taken from the first reachable shot.
+  json laserTcp = nullptr;
+  for (const RegionPlan& r : plan.regions) {
+    const auto shot = std::find_if(r.shots.begin(), r.shots.end(), [](const PlannedShot& s) { return s.joints; });
+    if (shot == r.shots.end()) continue;
+    const UrPose tcp = toUrPose(shot->pose.T_B_E.inverse() * shot->pose.T_B_L);
+    laserTcp = json::array({tcp.v[0], tcp.v[1], tcp.v[2], tcp.v[3], tcp.v[4], tcp.v[5]});
+    break;
+  }
   const json root = {{"format", "skinlaser-plan"},
                      {"version", 1},
                      {"frame", "B"},
@@ -210,6 +234,7 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
                      {"repetition_rate", info.repetitionRate},
                      {"max_tool_speed", info.spotDiameter * info.repetitionRate},
                      {"disks_cross_seams", info.disksCrossSeams},
+                     {"laser_tcp", laserTcp},
                      {"coverage", coverageJson(plan.coverage)},
                      {"regions", regions}};
   return root.dump(1) + "\n";

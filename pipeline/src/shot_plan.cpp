@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include "pipeline/shot_to_shot_move.hpp"
 #include "pipeline/surface_distance.hpp"
 #include "shot_reachability.hpp"
 #include "spacing_grid.hpp"
@@ -44,6 +45,12 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   }
   if (regions.empty()) return makeError(ErrorCode::InvalidArgument, "shot plan: no region selected");
   if (!(params.repetitionRate > 0)) return makeError(ErrorCode::InvalidArgument, "shot plan: repetition rate <= 0");
+  // The moves along the rows are checked with these (a tool speed of 0 would fail every check, and the plan
+  // would tilt beams and hop without a reason that names the cause).
+  if (params.checkReachability) {
+    if (auto valid = validateMotionParams(params.motion); !valid)
+      return makeError(ErrorCode::InvalidArgument, "shot plan: " + valid.error().message);
+  }
   const double spot = params.layout.spotDiameter;
   ShotPlan plan;
   std::vector<std::vector<SurfacePoint>> insides(regions.size());

@@ -7,6 +7,25 @@
 
 namespace skinlaser {
 
+Expected<void> validateMotionParams(const TreatmentMotionParams& p) {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!positive(p.toolSpeed) || !positive(p.toolAcceleration))
+    return makeError(ErrorCode::InvalidArgument, "motion: the tool speed and acceleration must be positive");
+  if (!positive(p.jointSpeed) || !positive(p.jointAcceleration))
+    return makeError(ErrorCode::InvalidArgument, "motion: the joint speed and acceleration must be positive");
+  if (!std::isfinite(p.approachDistance) || p.approachDistance < 0)
+    return makeError(ErrorCode::InvalidArgument, "motion: the approach distance must be >= 0");
+  if (!positive(p.focalTolerance))
+    return makeError(ErrorCode::InvalidArgument, "motion: the focal tolerance must be positive");
+  if (!positive(p.line.rotationRadius) || !positive(p.line.sampleSpacing) || !(p.line.margin > 0 && p.line.margin <= 1))
+    return makeError(ErrorCode::InvalidArgument,
+                     "motion: the straight moves' rotation radius and sample spacing must be positive, the margin "
+                     "in (0, 1]");
+  if (!p.T_E_L.matrix().allFinite())
+    return makeError(ErrorCode::InvalidArgument, "motion: the laser frame T_E_L is not finite");
+  return {};
+}
+
 Expected<LinearPiece> planCheckedLine(const Pose& from, const Pose& to, const Joints& start, double speed,
                                       const TreatmentMotionParams& params) {
   LinearMoveParams lp = params.line;

@@ -199,13 +199,8 @@ class Planner {
 
 Expected<TreatmentMotion> planTreatmentMotion(const ShotPlan& plan, const Joints& startJoints,
                                               const TreatmentMotionParams& params) {
-  if (!(params.toolSpeed > 0) || !(params.toolAcceleration > 0) || !(params.approachDistance >= 0) ||
-      !(params.jointSpeed > 0) || !(params.jointAcceleration > 0) || !std::isfinite(params.toolSpeed) ||
-      !std::isfinite(params.approachDistance)) {
-    return makeError(ErrorCode::InvalidArgument,
-                     "treatment motion: tool and joint speeds and accelerations must be positive, the approach "
-                     "distance >= 0");
-  }
+  if (auto valid = validateMotionParams(params); !valid)
+    return makeError(ErrorCode::InvalidArgument, "treatment motion: " + valid.error().message);
   TreatmentMotion out;
   out.slowestSpeed = params.toolSpeed;
   Planner planner(params, out);

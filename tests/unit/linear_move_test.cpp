@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <functional>
+#include <limits>
 
 #include "pipeline/treatment_motion.hpp"
 
@@ -291,6 +292,34 @@ TEST(TreatmentMotion, BesideTheWristSingularityTheToolTurnsAboutTheFocusAsItBack
     const double turn = Eigen::AngleAxisd(shot.pose.T_B_E.linear().transpose() * T.linear()).angle() * 180 / M_PI;
     EXPECT_TRUE(std::abs(turn - 5) < 1e-6 || std::abs(turn - 10) < 1e-6) << turn;
     EXPECT_GE(singularityMeasure(m.q).wrist, SingularityMargins{}.wrist);
+  }
+}
+
+TEST(TreatmentMotion, AbsurdMotionParametersAreRefusedSayingWhich) {
+  ShotPlan plan;
+  RegionPlan r;
+  r.name = "nose";
+  r.shots = {shotAt(kStart)};
+  plan.regions.push_back(r);
+  ASSERT_TRUE(planTreatmentMotion(plan, kStart));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<std::pair<std::function<void(TreatmentMotionParams&)>, std::string>> cases = {
+      {[](TreatmentMotionParams& p) { p.toolSpeed = 0; }, "tool speed"},
+      {[&](TreatmentMotionParams& p) { p.toolAcceleration = nan; }, "tool speed and acceleration"},
+      {[](TreatmentMotionParams& p) { p.jointSpeed = -1; }, "joint speed"},
+      {[](TreatmentMotionParams& p) { p.approachDistance = -0.01; }, "approach distance"},
+      {[](TreatmentMotionParams& p) { p.focalTolerance = 0; }, "focal tolerance"},
+      {[](TreatmentMotionParams& p) { p.line.sampleSpacing = 0; }, "sample spacing"},
+      {[](TreatmentMotionParams& p) { p.line.margin = 1.5; }, "margin"},
+      {[&](TreatmentMotionParams& p) { p.T_E_L.translation().z() = nan; }, "T_E_L"},
+  };
+  for (const auto& [spoil, what] : cases) {
+    TreatmentMotionParams params;
+    spoil(params);
+    auto motion = planTreatmentMotion(plan, kStart, params);
+    ASSERT_FALSE(motion) << what;
+    EXPECT_EQ(motion.error().code, ErrorCode::InvalidArgument) << what;
+    EXPECT_NE(motion.error().message.find(what), std::string::npos) << motion.error().message;
   }
 }
 

@@ -119,3 +119,20 @@ TEST(ShotPlan, ARowTurningThroughTheWristAxisIsTiltedAroundIt) {
             << " shots, " << s.unreachable << " unreachable, " << hopping->hops << " hops ("
             << hopsAlongRows(*hopping, s) << " along rows); tilted: " << motion->hops << " hops\n";
 }
+
+TEST(ShotPlan, AbsurdMotionParametersForTheMoveChecksAreRefused) {
+  // The plan checks the moves along its rows with the treatment's motion parameters: a tool speed of 0
+  // would fail every check (beams tilted, hops, no reason given); it is refused up front instead.
+  ShotPlanParams params = wristParams();
+  const Cylinder skin = skinAcrossTheWristAxis(params.tool.T_E_L);
+  const std::vector<FaceRegion> labels(skin.points.size(), FaceRegion::LeftCheek);
+  const std::vector<FaceRegion> regions{FaceRegion::LeftCheek};
+  params.motion.toolSpeed = 0;
+  auto plan = planShots(skin.points, labels, regions, params);
+  ASSERT_FALSE(plan);
+  EXPECT_EQ(plan.error().code, ErrorCode::InvalidArgument);
+  EXPECT_NE(plan.error().message.find("tool speed"), std::string::npos) << plan.error().message;
+  // Without the reachability check the motion is not used, and the plan goes ahead.
+  params.checkReachability = false;
+  EXPECT_TRUE(planShots(skin.points, labels, regions, params));
+}

@@ -2,6 +2,7 @@
 // plan.json: a shot plan as a file any tool can read (format in docs/plan_format.md). Positions in metres
 // in the base frame B, unit normals out of the skin, UR pose vectors [x y z rx ry rz] (axis-angle) of the
 // flange, joints in radians, with the coverage evaluator's figures per region and over all of them.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,8 +26,12 @@ struct PlanJsonInfo {
 std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info);
 
 struct PlanFile {
-  ShotPlan plan;  ///< regions with their shots (positions, normals, flange poses, joints) and figures
+  ShotPlan plan;  ///< regions with their shots (positions, normals, flange and focal poses, joints) and figures
   PlanJsonInfo info;
+  /// The laser's focal frame in the flange the plan was made with (`laser_tcp`); every shot's T_B_L is
+  /// T_B_E * T_E_L. Absent in plans without a reachable shot and in plans written before it was stored
+  /// (their shots' T_B_L are then the identity).
+  std::optional<Pose> T_E_L;
 };
 
 /// Reads a plan.json written by writePlanJson (for display: `skinlaser snapshot --plan`). Errors name the
