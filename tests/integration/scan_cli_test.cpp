@@ -173,14 +173,13 @@ TEST(ScanCli, ScansTheLeePerrySmithHead) {
               holeInH.z() * 1e3);
   EXPECT_GT(accuracy.facePoints, 5000u);
   EXPECT_LT(accuracy.rms, 0.0005);
-  // The target is 2 mm (no hole wider than 4 mm). Measured 1.63 to 2.01 mm in four of five runs, at the nose's
-  // side, the left cheek or the temple, and 3.14 mm in the fifth, at the step in the skin in front of the
-  // right ear (about 93 mm behind the eyes, still inside the cheek's polygon), whose face no view measures:
-  // whether the few points the side views read around it survive depends on the camera's noise. With the
-  // face crops 0.25 of the box wide at the sides and the outliers cut at 2 deviations it was 1.66 to 3.28
-  // mm in six runs, at the steps in front of either ear. So the bound guards against a failed registration
-  // or fusion (which leave holes far wider), not the target: see docs/reconstruction.md.
-  EXPECT_LT(accuracy.hole, 0.004);
+  // The target is 2 mm (no hole wider than 4 mm). Measured 1.83 to 2.12 mm in five runs, always at the same
+  // spot: a fold under the right inner eye corner beside the nose bridge, (-6.8, -4.2, -6.0) mm in H, whose
+  // skin faces down (the mesh's normal 82 degrees from the frontal view). The steps in the skin in front of
+  // the ears, where it reached 3.14 mm, are no longer face points (the segmentation judges skin seen edge-on
+  // by a neighbourhood's mean angle). The bound, as the built-in head's, guards against a failed
+  // registration or fusion (which leave holes far wider): see docs/reconstruction.md.
+  EXPECT_LT(accuracy.hole, 0.003);
 }
 
 TEST(ScanCli, SaysWhichDeviceItCannotReach) {
