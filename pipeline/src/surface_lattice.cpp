@@ -23,20 +23,24 @@ class Surface {
     auto excess = [&](double u) { return (at(from.s + u * ds, from.t + u * dt).x - from.x).norm() - d; };
     double lo = 0, hi = d, gLo = -d, gHi = excess(d);
     double u = hi, g = gHi;
+    int replaced = 0;  // the end the last step replaced: -1 lo, +1 hi
     for (int i = 0; i < 60 && std::abs(g) > 1e-11 * d && hi - lo > 1e-13 * d; ++i) {
       double next = lo - gLo * (hi - lo) / (gHi - gLo);
       if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
       u = next;
       g = excess(u);
-      // Illinois: halve the end that stays, so that the secant does not creep towards the root from one side.
+      // Illinois: where the same end is replaced twice in a row, the other end's value is halved, so that the
+      // secant does not creep towards the root from one side.
       if (g < 0) {
-        if (gLo < 0 && i > 0 && lo > 0) gHi *= 0.5;
+        if (replaced == -1) gHi *= 0.5;
         lo = u;
         gLo = g;
+        replaced = -1;
       } else {
-        if (gHi >= 0 && i > 0) gLo *= 0.5;
+        if (replaced == 1) gLo *= 0.5;
         hi = u;
         gHi = g;
+        replaced = 1;
       }
     }
     return at(from.s + u * ds, from.t + u * dt);
