@@ -22,6 +22,16 @@ std::string percent(double s) {
 
 }  // namespace
 
+Expected<void> validateLinearMoveParams(const LinearMoveParams& p) {
+  if (!(p.speed > 0) || !(p.acceleration > 0) || !(p.rotationRadius > 0) || !(p.margin > 0 && p.margin <= 1) ||
+      !(p.sampleSpacing > 0) || !std::isfinite(p.speed) || !std::isfinite(p.acceleration)) {
+    return makeError(ErrorCode::InvalidArgument,
+                     "linear move: speed, acceleration, rotation radius and sample spacing must be positive, the "
+                     "margin in (0, 1]");
+  }
+  return {};
+}
+
 Expected<LinearMove> planLinearMove(const Pose& from, const Pose& to, const Joints& start,
                                     const LinearMoveParams& params) {
   const LinearMoveParams& p = params;
@@ -29,12 +39,7 @@ Expected<LinearMove> planLinearMove(const Pose& from, const Pose& to, const Join
       !std::all_of(start.begin(), start.end(), [](double v) { return std::isfinite(v); })) {
     return makeError(ErrorCode::InvalidArgument, "linear move: the poses and start joints must be finite");
   }
-  if (!(p.speed > 0) || !(p.acceleration > 0) || !(p.rotationRadius > 0) || !(p.margin > 0 && p.margin <= 1) ||
-      !(p.sampleSpacing > 0) || !std::isfinite(p.speed) || !std::isfinite(p.acceleration)) {
-    return makeError(ErrorCode::InvalidArgument,
-                     "linear move: speed, acceleration, rotation radius and sample spacing must be positive, the "
-                     "margin in (0, 1]");
-  }
+  if (auto valid = validateLinearMoveParams(p); !valid) return tl::unexpected(valid.error());
   const Eigen::Vector3d p0 = from.translation(), p1 = to.translation();
   const Eigen::Quaterniond r0(from.linear());
   Eigen::Quaterniond r1(to.linear());

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "pipeline/cloud_io.hpp"
+#include "pipeline/json_geometry.hpp"
 #include "pipeline/ur_pose.hpp"
 
 namespace skinlaser {
@@ -121,14 +122,9 @@ Expected<PlanFile> planFromJson(const json& root, const std::string& path) {
     return makeError(ErrorCode::FileCorrupt, path + ": spot_diameter missing or out of range");
   if (const auto c = root.find("coverage"); c != root.end() && c->is_object()) out.plan.coverage = coverageFromJson(*c);
   if (const auto tcp = root.find("laser_tcp"); tcp != root.end() && !tcp->is_null()) {
-    UrPose v;
-    bool ok = tcp->is_array() && tcp->size() == 6;
-    for (std::size_t k = 0; ok && k < 6; ++k) {
-      ok = (*tcp)[k].is_number() && std::isfinite((*tcp)[k].get<double>());
-      if (ok) v.v[k] = (*tcp)[k].get<double>();
-    }
-    if (!ok) return makeError(ErrorCode::FileCorrupt, path + ": laser_tcp is not 6 finite numbers");
-    out.T_E_L = fromUrPose(v);
+    auto T_E_L = poseFromJson(*tcp);
+    if (!T_E_L) return makeError(ErrorCode::FileCorrupt, path + ": laser_tcp: " + T_E_L.error().message);
+    out.T_E_L = *T_E_L;
   }
   const auto regions = root.find("regions");
   if (regions == root.end() || !regions->is_array())
@@ -221,8 +217,7 @@ std::string planToJson(const ShotPlan& plan, const PlanJsonInfo& info) {
   for (const RegionPlan& r : plan.regions) {
     const auto shot = std::find_if(r.shots.begin(), r.shots.end(), [](const PlannedShot& s) { return s.joints; });
     if (shot == r.shots.end()) continue;
-    const UrPose tcp = toUrPose(shot->pose.T_B_E.inverse() * shot->pose.T_B_L);
-    laserTcp = json::array({tcp.v[0], tcp.v[1], tcp.v[2], tcp.v[3], tcp.v[4], tcp.v[5]});
+    laserTcp = poseToJson(shot->pose.T_B_E.inverse() * shot->pose.T_B_L);
     break;
   }
   const json root = {{"format", "skinlaser-plan"},

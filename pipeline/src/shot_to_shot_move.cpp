@@ -17,10 +17,12 @@ Expected<void> validateMotionParams(const TreatmentMotionParams& p) {
     return makeError(ErrorCode::InvalidArgument, "motion: the approach distance must be >= 0");
   if (!positive(p.focalTolerance))
     return makeError(ErrorCode::InvalidArgument, "motion: the focal tolerance must be positive");
-  if (!positive(p.line.rotationRadius) || !positive(p.line.sampleSpacing) || !(p.line.margin > 0 && p.line.margin <= 1))
-    return makeError(ErrorCode::InvalidArgument,
-                     "motion: the straight moves' rotation radius and sample spacing must be positive, the margin "
-                     "in (0, 1]");
+  // The straight moves as planCheckedLine plans them.
+  LinearMoveParams line = p.line;
+  line.speed = p.toolSpeed;
+  line.acceleration = p.toolAcceleration;
+  if (auto valid = validateLinearMoveParams(line); !valid)
+    return makeError(ErrorCode::InvalidArgument, "motion: " + valid.error().message);
   if (!p.T_E_L.matrix().allFinite())
     return makeError(ErrorCode::InvalidArgument, "motion: the laser frame T_E_L is not finite");
   return {};

@@ -41,6 +41,10 @@ struct LinearMove {
   double peakJointAcceleration = 0;  ///< rad/s^2, bound for the returned speed and acceleration
 };
 
+/// Refuses (InvalidArgument) what planLinearMove cannot plan with: a speed or acceleration that is not positive
+/// and finite, a rotation radius or sample spacing that is not positive, a margin outside (0, 1].
+Expected<void> validateLinearMoveParams(const LinearMoveParams& params);
+
 /// `from`, `to`: flange (tool) poses in the base frame; `start`: the joints at `from`.
 Expected<LinearMove> planLinearMove(const Pose& from, const Pose& to, const Joints& start,
                                     const LinearMoveParams& params = {});

@@ -26,7 +26,7 @@ struct TreatmentMotionParams {
 
 /// Refuses (InvalidArgument, saying which) tool or joint speeds and accelerations that are not positive and
 /// finite, a negative approach distance, a focal tolerance that is not positive, straight-move parameters
-/// planLinearMove would refuse (rotation radius, sample spacing, margin) and a laser frame that is not finite.
+/// validateLinearMoveParams refuses (rotation radius, sample spacing, margin) and a laser frame that is not finite.
 Expected<void> validateMotionParams(const TreatmentMotionParams& params);
 
 /// One straight move of the tool: its target flange pose and the move checked along the line to it.
