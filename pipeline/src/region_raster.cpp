@@ -4,8 +4,10 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <tuple>
 
 namespace skinlaser::detail {
 
@@ -101,34 +103,86 @@ RegionRaster::RegionRaster(std::span<const Eigen::Vector3d> local, std::span<con
   }
   fillFromNearest(m_height, m_cols, m_rows);
 
-  const double reachMask = 0.5 * params.pointSpacing + 0.5 * m_cell;
-  // Nearest squared distance per cell from points of `pts` about on the region's surface.
-  auto nearestOf = [&](std::span<const Eigen::Vector3d> pts) {
-    std::vector<float> nearest(count, kInf);
+  // Which cells are the region's: where other points lie about on its surface, a Gaussian vote of the points
+  // around the cell (a kernel voteScale spacings wide) gives them to the region where its points outweigh
+  // the others. On a random sampling the nearest point alone draws a ragged outline (up to half a spacing
+  // either side of the true edge), the vote a smooth one through it, and a stray point of another label among
+  // the region's does not punch a hole in it. Where no other point is near, the region ends half a spacing
+  // (and half a cell) past its outermost points.
+  // The vote is a kernel density: each point's unit weight spread bilinearly over the four cells around it,
+  // blurred with the kernel exp(-d^2 / w^2) (w = voteScale spacings), scaled so that a point on a cell gives
+  // it 1. A weight above exp(-4) (a point within 2 w) counts as present.
+  const double kernelCells = params.voteScale * params.pointSpacing / std::sqrt(2.0) / m_cell;  // its std
+  auto voteOf = [&](std::span<const Eigen::Vector3d> pts, bool nearSurface) {
+    cv::Mat weights = cv::Mat::zeros(m_rows, m_cols, CV_32F);
     for (const Eigen::Vector3d& o : pts) {
-      if (o.x() < m_s0 - reachMask || o.x() > sEnd() + reachMask || o.y() < m_t0 - reachMask ||
-          o.y() > tEnd() + reachMask) {
-        continue;
+      const double fc = (o.x() - m_s0) / m_cell - 0.5, fr = (o.y() - m_t0) / m_cell - 0.5;
+      if (!(fc > -1 && fr > -1 && fc < m_cols && fr < m_rows)) continue;
+      const int c = static_cast<int>(std::floor(fc)), r = static_cast<int>(std::floor(fr));
+      const double u = fc - c, v = fr - r;
+      if (nearSurface) {
+        const auto k = cellAt(o.x(), o.y());
+        if (!k || std::abs(o.z() - m_height[*k]) >= params.otherHeightTolerance) continue;
       }
-      forCellsNear(o.x(), o.y(), reachMask, m_s0, m_t0, m_cell, m_cols, m_rows,
-                   [&](std::size_t k, double, double, double d2) {
-                     if (std::abs(o.z() - m_height[k]) < params.otherHeightTolerance) {
-                       nearest[k] = std::min(nearest[k], static_cast<float>(d2));
-                     }
-                   });
+      for (const auto& [dc, dr, w] : {std::tuple{0, 0, (1 - u) * (1 - v)}, std::tuple{1, 0, u * (1 - v)},
+                                      std::tuple{0, 1, (1 - u) * v}, std::tuple{1, 1, u * v}}) {
+        const int cc = c + dc, rr = r + dr;
+        if (cc >= 0 && rr >= 0 && cc < m_cols && rr < m_rows) weights.at<float>(rr, cc) += static_cast<float>(w);
+      }
     }
-    return nearest;
+    cv::Mat blurred;
+    cv::GaussianBlur(weights, blurred, cv::Size(0, 0), kernelCells, kernelCells, cv::BORDER_CONSTANT);
+    blurred *= 2 * std::numbers::pi * kernelCells * kernelCells;
+    return std::vector<float>(blurred.begin<float>(), blurred.end<float>());
   };
-  const std::vector<float> nearestOther = nearestOf(others), nearestShared = nearestOf(shared);
+  const std::vector<float> regionVote = voteOf(local, false), otherVote = voteOf(others, true),
+                           sharedVote = voteOf(shared, true);
+  const auto present = static_cast<float>(std::exp(-4.0));
+  const double reachMask = 0.5 * params.pointSpacing + 0.5 * m_cell;
   const auto reach2 = static_cast<float>(reachMask * reachMask);
-  std::vector<float> notOwn(count), selection(count);
-  for (std::size_t k = 0; k < count; ++k) {
-    notOwn[k] = std::min(nearestOther[k], nearestShared[k]);
-    selection[k] = std::min(nearestRegion[k], nearestShared[k]);
+  // Per cell: the region (with its shared neighbours for the selection) supported there, and outvoted there.
+  auto decide = [&](bool withShared, std::vector<std::uint8_t>& supported, std::vector<std::uint8_t>& outvoted) {
+    supported.assign(count, 0);
+    outvoted.assign(count, 0);
+    for (std::size_t k = 0; k < count; ++k) {
+      const float in = regionVote[k] + (withShared ? sharedVote[k] : 0.0f);
+      const float out = otherVote[k] + (withShared ? 0.0f : sharedVote[k]);
+      if (out > present) {
+        outvoted[k] = out > in ? 1 : 0;
+        supported[k] = !outvoted[k] && in > present ? 1 : 0;
+      } else {
+        supported[k] = nearestRegion[k] <= reach2 || (withShared && sharedVote[k] > present) ? 1 : 0;
+      }
+    }
+  };
+  std::vector<std::uint8_t> supported, outvoted;
+  decide(false, supported, outvoted);
+  m_mask = closedMask(supported, outvoted, params);
+  if (shared.empty()) {
+    m_selection = m_mask;
+  } else {
+    decide(true, supported, outvoted);
+    m_selection = closedMask(supported, outvoted, params);
   }
-  m_mask = closedMask(nearestRegion, notOwn, reach2, params);
-  m_selection = shared.empty() ? m_mask : closedMask(selection, nearestOther, reach2, params);
 
+  // The other points' clearance from the surface, for the cells that one projects near.
+  m_clearance.assign(count, kInf);
+  if (!others.empty()) {
+    std::vector<std::uint8_t> free(count, 1);
+    for (const Eigen::Vector3d& o : others) {
+      if (const auto k = cellAt(o.x(), o.y())) free[*k] = 0;
+    }
+    const std::vector<float> projected = distanceToOff(free);
+    m_others = std::make_shared<const PointIndex>(others);
+    const double reach = params.clearanceReach + 2 * m_cell;
+#pragma omp parallel for schedule(dynamic, 1024)
+    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(count); ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (projected[k] >= reach) continue;
+      const double s = cellS(k), t = cellT(k);
+      if (const auto nb = m_others->nearestPoint({s, t, height(s, t)})) m_clearance[k] = std::sqrt(nb->distance2);
+    }
+  }
   m_edge = distanceToOff(m_mask);
   m_selectionEdge = shared.empty() ? m_edge : distanceToOff(m_selection);
 }
@@ -146,16 +200,15 @@ std::vector<float> RegionRaster::distanceToOff(const std::vector<std::uint8_t>& 
   return out;
 }
 
-std::vector<std::uint8_t> RegionRaster::closedMask(const std::vector<float>& nearestIn,
-                                                   const std::vector<float>& nearestOut, float reach2,
+std::vector<std::uint8_t> RegionRaster::closedMask(const std::vector<std::uint8_t>& supported,
+                                                   const std::vector<std::uint8_t>& outvoted,
                                                    const RegionRasterParams& params) const {
   cv::Mat mask(m_rows, m_cols, CV_8U), outNearer(m_rows, m_cols, CV_8U);
   for (int r = 0; r < m_rows; ++r) {
     for (int c = 0; c < m_cols; ++c) {
       const std::size_t k = index(c, r);
-      const bool out = nearestOut[k] < nearestIn[k];
-      outNearer.at<std::uint8_t>(r, c) = out ? 1 : 0;
-      mask.at<std::uint8_t>(r, c) = nearestIn[k] <= reach2 && !out ? 255 : 0;
+      outNearer.at<std::uint8_t>(r, c) = outvoted[k];
+      mask.at<std::uint8_t>(r, c) = supported[k] ? 255 : 0;
     }
   }
   // Sampling holes closed: dilate then erode by the hole radius, through distance transforms.
@@ -198,6 +251,19 @@ std::vector<std::uint8_t> RegionRaster::closedMask(const std::vector<float>& nea
     }
   }
   return out;
+}
+
+bool RegionRaster::otherWithin(double s, double t, const Eigen::Vector3d& local, double r) const {
+  const auto k = cellAt(s, t);
+  if (!k || !std::isfinite(m_clearance[*k])) return false;
+  // The nearest other point is m_clearance from the surface over the cell's centre, which is `e` from
+  // `local`: decided by the triangle inequality but where that leaves it open.
+  const double cs = cellS(*k), ct = cellT(*k);
+  const double e = (local - Eigen::Vector3d(cs, ct, height(cs, ct))).norm(), c = m_clearance[*k];
+  if (c - e >= r) return false;
+  if (c + e < r) return true;
+  const auto nb = m_others->nearestPoint(local);
+  return nb && nb->distance2 < r * r;
 }
 
 std::size_t RegionRaster::regionCells() const {

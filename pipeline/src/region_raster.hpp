@@ -5,15 +5,20 @@
 //  - height: from the region points within two point spacings of the cell, each extrapolated to the cell
 //    along its tangent plane (first order, from its normal), Gaussian-weighted; cells beyond that reach take
 //    the nearest filled cell's height, so the surface extends flat past the region's edge;
-//  - on the region: the nearest region point is within half a spacing (plus half a cell) and nearer than
-//    every point of the other regions at about the same height, after closing the sampling holes (and
-//    filling small enclosed holes that no other point lies in).
+//  - on the region: where points of other regions lie about at the same height, the region's points
+//    outweigh theirs in a Gaussian vote (a kernel 2.5 spacings wide), which draws a smooth outline through a
+//    random sampling where the nearest point alone draws a ragged one; elsewhere the nearest region point
+//    is within half a spacing (plus half a cell); then the sampling holes are closed (and small enclosed
+//    holes that no outvoting point lies in filled).
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
+
+#include "pipeline/point_index.hpp"
 
 namespace skinlaser::detail {
 
@@ -37,6 +42,8 @@ struct RegionRasterParams {
   double maxHoleArea = 4e-6;            ///< m^2, larger enclosed holes without other points stay holes
   double margin = 0.004;                ///< m, the grid extends this far past the region's points
   double otherHeightTolerance = 0.004;  ///< m, other points farther off the region's surface do not bound it
+  double clearanceReach = 0.002;        ///< m, the largest radius otherWithin answers for
+  double voteScale = 2.5;               ///< the outline's vote: Gaussian kernel exp(-d^2 / (scale spacing)^2)
 };
 
 class RegionRaster {
@@ -70,6 +77,9 @@ class RegionRaster {
     const auto k = cellAt(s, t);
     return k ? m_selectionEdge[*k] : 0.0;
   }
+  /// Some other point (at any height) lies within r (3D) of `local` (a point in the frame over (s, t) near
+  /// the surface); r at most RegionRasterParams::clearanceReach.
+  bool otherWithin(double s, double t, const Eigen::Vector3d& local, double r) const;
   /// Surface height, bilinear between cell centres (clamped at the grid's edge).
   double height(double s, double t) const {
     if (m_cols < 2 || m_rows < 2) return m_height[0];
@@ -111,15 +121,20 @@ class RegionRaster {
   std::size_t index(int col, int row) const {
     return static_cast<std::size_t>(row) * static_cast<std::size_t>(m_cols) + static_cast<std::size_t>(col);
   }
-  /// Cells whose nearest inside point is within reach and nearer than any outside point, with sampling
-  /// holes closed and small enclosed holes filled.
   std::vector<float> distanceToOff(const std::vector<std::uint8_t>& mask) const;
-  std::vector<std::uint8_t> closedMask(const std::vector<float>& nearestIn, const std::vector<float>& nearestOut,
-                                       float reach2, const RegionRasterParams& params) const;
+  /// The supported cells with sampling holes closed and small enclosed holes (without an outvoted cell)
+  /// filled, less the outvoted cells.
+  std::vector<std::uint8_t> closedMask(const std::vector<std::uint8_t>& supported,
+                                       const std::vector<std::uint8_t>& outvoted,
+                                       const RegionRasterParams& params) const;
   double m_cell = 0, m_s0 = 0, m_t0 = 0;
   int m_cols = 0, m_rows = 0;
   std::vector<std::uint8_t> m_mask, m_selection;
   std::vector<float> m_height, m_edge, m_selectionEdge;
+  /// Per cell: 3D distance from the surface over its centre to the nearest other point (infinite where none
+  /// projects within clearanceReach and a cell).
+  std::vector<float> m_clearance;
+  std::shared_ptr<const PointIndex> m_others;  ///< the other points, in the frame
 };
 
 }  // namespace skinlaser::detail

@@ -20,7 +20,7 @@ namespace skinlaser::detail {
 
 struct RimChainParams {
   double step = 0.004;  ///< m, least 3D distance between two sites
-  int starts = 4;       ///< walk starts tried per contour, evenly along it
+  int starts = 16;      ///< walk starts tried per contour, evenly along it
 };
 
 /// `fits`: per raster cell, a disk centred on the surface over it would be accepted. `accept`: the full

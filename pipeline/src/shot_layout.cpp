@@ -114,8 +114,16 @@ struct DiskPattern {
   std::vector<Eigen::Vector2d> rim, inner;
 };
 
-/// The disk of radius r at x (tangent plane of normal m) may be shot: its centre on the region, the
-/// pattern's points of its rim and at 0.6 r on the region or a shared neighbour.
+/// A point that bounds the region (one of the raster's others) lies on the disk of radius r at x, over
+/// (s, t): nearer than r in 3D. The raster's outline is a vote, which a stray point of other skin (such as an
+/// eyelid's) does not carve out of the region; a disk must still not cover it.
+bool coversBoundingPoint(const RegionFrame& frame, const RegionRaster& raster, double s, double t,
+                         const Eigen::Vector3d& x, double r) {
+  return raster.otherWithin(s, t, frame.toLocal(x), r * (1 - 1e-9));
+}
+
+/// The disk of radius r at x (tangent plane of normal m) may be shot: its centre on the region, no bounding
+/// point on it, the pattern's points of its rim and at 0.6 r on the region or a shared neighbour.
 bool diskOnRegion(const RegionFrame& frame, const RegionRaster& raster, const Eigen::Vector3d& x,
                   const Eigen::Vector3d& m, double r, const DiskPattern& disk) {
   Eigen::Vector3d u = frame.a - frame.a.dot(m) * m;
@@ -123,7 +131,9 @@ bool diskOnRegion(const RegionFrame& frame, const RegionRaster& raster, const Ei
   u.normalize();
   const Eigen::Vector3d v = m.cross(u);
   const Eigen::Vector3d centre = frame.toLocal(x);
-  if (!raster.onRegion(centre.x(), centre.y())) return false;
+  if (!raster.onRegion(centre.x(), centre.y()) || coversBoundingPoint(frame, raster, centre.x(), centre.y(), x, r)) {
+    return false;
+  }
   // Nothing off the selection within the projected disk's minor semi-axis (small islands of excluded skin
   // that the rim samples could miss), less a cell for the raster's quantisation.
   const double selectionEdge = raster.selectionEdgeDistance(centre.x(), centre.y());
@@ -189,7 +199,9 @@ bool diskAccepted(const RegionFrame& frame, const RegionRaster& raster, const La
                   const DiskPattern& disk, bool disksInside) {
   if (!disksInside) return raster.onRegion(site.s, site.t);
   // Nothing off the selection within the radius (and a cell): the disk fits, whatever its normal.
-  if (raster.onRegion(site.s, site.t) && raster.selectionEdgeDistance(site.s, site.t) >= r + raster.cell()) return true;
+  if (raster.onRegion(site.s, site.t) && raster.selectionEdgeDistance(site.s, site.t) >= r + raster.cell()) {
+    return !coversBoundingPoint(frame, raster, site.s, site.t, site.x, r);
+  }
   return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r, disk);
 }
 
@@ -394,6 +406,7 @@ PreparedRegion prepareRegion(const RegionFrame& frame, const std::vector<Eigen::
   rp.holeRadius = std::max(holeRadius, 2.0 * pointSpacing);
   rp.maxHoleArea = spot * spot;
   rp.margin = spot;
+  rp.clearanceReach = 0.5 * spot;
   rp.cell = std::clamp(0.5 * pointSpacing, 1e-4, 5e-4);
   const double gridArea = (smax - smin + 2 * rp.margin) * (tmax - tmin + 2 * rp.margin);
   rp.cell = std::max(rp.cell, std::sqrt(gridArea / 4e6));  // at most about 4 million cells

@@ -70,6 +70,12 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
       insides[k].clear();
     }
   };
+  // The order in which the regions' shots are put into the plan: at a seam, a shot nearer than a spot to
+  // one put in before goes. With disks crossing seams that is the order the regions are laid out in (each
+  // clear of the shots before it); otherwise the smallest region comes first, so that a shot lost at a seam
+  // is lost by the region where it covers more of the area.
+  std::vector<std::size_t> seamOrder(regions.size());
+  for (std::size_t k = 0; k < seamOrder.size(); ++k) seamOrder[k] = k;
   if (!params.disksCrossSeams) {
     // Disks inside their own regions do not depend on one another's shots (each region's raster ends at
     // the seam): the regions are laid out in parallel, the largest first, and the seam check below drops
@@ -81,6 +87,7 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
     }
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return count[a] > count[b]; });
+    seamOrder.assign(order.rbegin(), order.rend());
 #pragma omp parallel for schedule(dynamic, 1)
     for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(order.size()); ++i) {
       layoutRegion(order[static_cast<std::size_t>(i)], {});
@@ -91,7 +98,9 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   // along the surface.
   const double seamReach = std::sqrt(1.1) * spot;
   detail::SpacingGrid planned(seamReach);
-  for (std::size_t k = 0; k < regions.size(); ++k) {
+  std::vector<RegionPlan> built(regions.size());
+  std::vector<const RegionPlan*> before;  // the regions put into the plan so far
+  for (const std::size_t k : seamOrder) {
     const FaceRegion r = regions[k];
     RegionPlan rp;
     rp.region = r;
@@ -102,7 +111,7 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
     const Expected<RegionShotLayout>& layout = *layouts[k];
     if (!layout) {
       rp.error = Error{layout.error().code, rp.name + ": " + layout.error().message};
-      plan.regions.push_back(std::move(rp));
+      built[k] = std::move(rp);
       continue;
     }
     if (params.disksCrossSeams) placed.insert(placed.end(), layout->shots.begin(), layout->shots.end());
@@ -110,8 +119,8 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
     for (const LayoutShot& s : layout->shots) {
       bool clear = true;
       if (planned.anyWithin(s.position, seamReach)) {
-        for (const RegionPlan& other : plan.regions) {
-          for (const PlannedShot& o : other.shots) {
+        for (const RegionPlan* other : before) {
+          for (const PlannedShot& o : other->shots) {
             if ((o.position - s.position).squaredNorm() < seamReach * seamReach &&
                 surfaceDistance(o.position, o.normal, s.position, s.normal) < spot * (1 - 1e-6)) {
               clear = false;
@@ -144,8 +153,10 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
     }
     for (const PlannedShot& shot : rp.shots) planned.insert(shot.position);
     rp.treatmentTime = static_cast<double>(rp.shots.size()) / params.repetitionRate;
-    plan.regions.push_back(std::move(rp));
+    built[k] = std::move(rp);
+    before.push_back(&built[k]);
   }
+  plan.regions = std::move(built);
   // Each region's joints from the plan's seed, independent of the other regions': in parallel, the
   // regions with the most shots first.
   if (params.checkReachability) {

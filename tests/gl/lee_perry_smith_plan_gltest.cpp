@@ -15,6 +15,7 @@
 #include "pipeline/plan_json.hpp"
 #include "pipeline/shot_plan.hpp"
 #include "pipeline/shot_zones.hpp"
+#include "plan_checks.hpp"
 #include "render/camera.hpp"
 #include "render/drawables.hpp"
 #include "render/offscreen_target.hpp"
@@ -112,7 +113,7 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
     // surface there turns sideways out of the arm's reach, gets no shot).
     EXPECT_EQ(h.unreachable, 0u) << h.name;
     EXPECT_LT(h.coverage.overlapFraction, 1e-4) << h.name;
-    // Measured 1.16 (right jaw) to 1.32 (upper lip).
+    // Measured 1.17 (upper lip) to 1.25 (left jaw).
     EXPECT_GE(h.coverage.coveredFraction, 1.12 * s.coverage.coveredFraction) << h.name;
     std::cout << "Lee Perry-Smith " << h.name << ": hex " << h.shots.size() << " shots Phi "
               << h.coverage.coveredFraction << " | s-path " << s.shots.size() << " Phi " << s.coverage.coveredFraction
@@ -123,7 +124,9 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
             << square->coverage.coveredFraction << "\n";
   EXPECT_LT(hex->coverage.overlapFraction, 1e-4);
   EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
-  EXPECT_GT(hex->coverage.coveredFraction, 0.7);  // measured 0.723
+  EXPECT_GE(hex->coverage.coveredFraction, 0.75);  // measured 0.759
+  // Every disk inside its region: no sampled point of another region or of untreated skin on it.
+  EXPECT_EQ(test::shotsCoveringOtherSkin(points, segmented->labels, *hex, 0.5 * params.layout.spotDiameter), 0u);
 
   // The TOF sensors over the head at each shot: turned about the beam where the paper's roll would leave
   // them outside the operation zone (the laser would not fire there).

@@ -14,6 +14,7 @@
 #include "pipeline/cloud_io.hpp"
 #include "pipeline/point_index.hpp"
 #include "pipeline/surface_distance.hpp"
+#include "plan_checks.hpp"
 #include "seated_head.hpp"
 
 using namespace skinlaser;
@@ -135,7 +136,7 @@ TEST(ShotPlan, SevenRegionsOfTheBuiltinHeadPlannedTogether) {
   expectSoundPlan(h, *square, "s-path");
   report(*hex, *square, "own regions");
   // The hexagonal layout covers at least 1.12 times what the paper's does on every region (measured 1.16
-  // on the right jaw to 1.32 on the nose), and three quarters of the seven (measured 75.4 %).
+  // on the left jaw to 1.35 on the upper lip), and three quarters of the seven (measured 78.0 %).
   for (std::size_t i = 0; i < 7; ++i) {
     EXPECT_GT(hex->regions[i].shots.size(), square->regions[i].shots.size());
     EXPECT_GE(hex->regions[i].coverage.coveredFraction, 1.12 * square->regions[i].coverage.coveredFraction)
@@ -143,6 +144,9 @@ TEST(ShotPlan, SevenRegionsOfTheBuiltinHeadPlannedTogether) {
   }
   EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
   EXPECT_GE(hex->coverage.coveredFraction, 0.75);
+  // Every disk inside its region: no sampled point of another region or of untreated skin on it.
+  EXPECT_EQ(test::shotsCoveringOtherSkin(h.points, h.labels, *hex, 0.002), 0u);
+  EXPECT_EQ(test::shotsCoveringOtherSkin(h.points, h.labels, *square, 0.002), 0u);
   dumpPlan(h, *hex, "shot_plan_builtin.ply");
 }
 
@@ -154,9 +158,11 @@ TEST(ShotPlan, DisksCrossingSeamsCoverMoreAndStillNeverOverlap) {
   ASSERT_TRUE(own && hex && square);
   expectSoundPlan(h, *hex, "hex across seams");
   report(*hex, *square, "across seams");
-  EXPECT_GT(hex->coverage.coveredFraction, own->coverage.coveredFraction + 0.01);
+  // Measured 78.7 % against 78.0 % with every disk inside its own region: the regions' outlines are drawn
+  // smooth through the sampling (region_raster.hpp), so disks inside them already reach the seams.
+  EXPECT_GT(hex->coverage.coveredFraction, own->coverage.coveredFraction);
   EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
-  EXPECT_GT(hex->coverage.coveredFraction, 0.76);  // measured 0.771
+  EXPECT_GT(hex->coverage.coveredFraction, 0.77);
   // Disks may reach over a seam into another treated region, never off the treated skin.
   std::vector<Eigen::Vector3d> untreated;
   for (std::size_t k = 0; k < h.points.size(); ++k) {

@@ -13,8 +13,10 @@
 // visited. A lattice meets the outline at whatever phase it has, so the hexagonal layout is also tried with
 // a chain of disks along the rim (each touching the edge and its neighbour, rim_chain.hpp) and the lattice
 // filling the rest; the one holding more shots is kept. With disksInside (the default) a shot is kept only if its whole
-// disk lies on the region: rim and inner points of the disk, on the tangent plane, must fall on region cells (region
-// points nearer than any point of another region; this follows concave outlines and holes). Each shot's normal is the
+// disk lies on the region: no point that bounds the region lies within the spot's radius of it, and rim and inner
+// points of the disk, on the tangent plane, fall on region cells (where a Gaussian vote of the labelled points gives
+// the cell to the region: a smooth outline through the sampling that follows concave outlines and holes, see
+// region_raster.hpp). Each shot's normal is the
 // normalised mean normal of the region points within the averaging kernel (the paper's k_avg, widened
 // to the six nearest points on a sampling too sparse to put six under it); its
 // position is on the surface fitted to them. No two shots of the layout are closer than one spot along

@@ -1,0 +1,32 @@
+#pragma once
+// Checks of a shot plan against the labelled cloud it was made on.
+#include <span>
+
+#include "pipeline/face_regions.hpp"
+#include "pipeline/point_index.hpp"
+#include "pipeline/shot_plan.hpp"
+
+namespace skinlaser::test {
+
+/// Shots whose disk (`radius` round the shot, in 3D) holds a point labelled other than the shot's region:
+/// skin of another region, or skin outside every region (eyes, brows, lips, the rest of the head).
+inline std::size_t shotsCoveringOtherSkin(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
+                                          const ShotPlan& plan, double radius) {
+  std::vector<Eigen::Vector3d> x(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) x[i] = points[i].x.cast<double>();
+  const PointIndex index(x);
+  std::size_t n = 0;
+  for (const RegionPlan& r : plan.regions) {
+    for (const PlannedShot& s : r.shots) {
+      for (const Neighbor& nb : index.withinRadius(s.position, radius * (1 - 1e-6))) {
+        if (labels[nb.index] != r.region) {
+          ++n;
+          break;
+        }
+      }
+    }
+  }
+  return n;
+}
+
+}  // namespace skinlaser::test
