@@ -15,6 +15,11 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
+bool nearestWithin(const PointIndex& index, const Eigen::Vector3d& x, double r) {
+  const auto nb = index.nearestPoint(x);
+  return nb && nb->distance2 < r * r;
+}
+
 /// Cells without a value take the value of the nearest cell with one (breadth-first, 4-neighbour).
 void fillFromNearest(std::vector<float>& v, int cols, int rows) {
   std::deque<std::size_t> queue;
@@ -110,9 +115,10 @@ RegionRaster::RegionRaster(std::span<const Eigen::Vector3d> local, std::span<con
   // the region's does not punch a hole in it. Where no other point is near, the region ends half a spacing
   // (and half a cell) past its outermost points.
   // The vote is a kernel density: each point's unit weight spread bilinearly over the four cells around it,
-  // blurred with the kernel exp(-d^2 / w^2) (w = voteScale spacings), scaled so that a point on a cell gives
-  // it 1. A weight above exp(-4) (a point within 2 w) counts as present.
-  const double kernelCells = params.voteScale * params.pointSpacing / std::sqrt(2.0) / m_cell;  // its std
+  // blurred with the kernel exp(-d^2 / w^2) (w = voteScale spacings, at most voteWidthLimit), scaled so that a point on
+  // a cell gives it 1. A weight above exp(-4) (a point within 2 w) counts as present.
+  const double width = std::min(params.voteScale * params.pointSpacing, params.voteWidthLimit);
+  const double kernelCells = width / std::sqrt(2.0) / m_cell;  // its standard deviation, in cells
   auto voteOf = [&](std::span<const Eigen::Vector3d> pts, bool nearSurface) {
     cv::Mat weights = cv::Mat::zeros(m_rows, m_cols, CV_32F);
     for (const Eigen::Vector3d& o : pts) {
@@ -165,7 +171,8 @@ RegionRaster::RegionRaster(std::span<const Eigen::Vector3d> local, std::span<con
     m_selection = closedMask(supported, outvoted, params);
   }
 
-  // The other points' clearance from the surface, for the cells that one projects near.
+  // The other points' clearance from the surface, for the region's cells that one projects near (a disk's
+  // centre is always on one).
   m_clearance.assign(count, kInf);
   if (!others.empty()) {
     std::vector<std::uint8_t> free(count, 1);
@@ -178,7 +185,7 @@ RegionRaster::RegionRaster(std::span<const Eigen::Vector3d> local, std::span<con
 #pragma omp parallel for schedule(dynamic, 1024)
     for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(count); ++i) {
       const auto k = static_cast<std::size_t>(i);
-      if (projected[k] >= reach) continue;
+      if (!m_mask[k] || projected[k] >= reach) continue;
       const double s = cellS(k), t = cellT(k);
       if (const auto nb = m_others->nearestPoint({s, t, height(s, t)})) m_clearance[k] = std::sqrt(nb->distance2);
     }
@@ -255,15 +262,16 @@ std::vector<std::uint8_t> RegionRaster::closedMask(const std::vector<std::uint8_
 
 bool RegionRaster::otherWithin(double s, double t, const Eigen::Vector3d& local, double r) const {
   const auto k = cellAt(s, t);
-  if (!k || !std::isfinite(m_clearance[*k])) return false;
+  if (!k) return false;
+  if (!m_mask[*k]) return m_others && nearestWithin(*m_others, local, r);  // off the region: not precomputed
+  if (!std::isfinite(m_clearance[*k])) return false;
   // The nearest other point is m_clearance from the surface over the cell's centre, which is `e` from
   // `local`: decided by the triangle inequality but where that leaves it open.
   const double cs = cellS(*k), ct = cellT(*k);
   const double e = (local - Eigen::Vector3d(cs, ct, height(cs, ct))).norm(), c = m_clearance[*k];
   if (c - e >= r) return false;
   if (c + e < r) return true;
-  const auto nb = m_others->nearestPoint(local);
-  return nb && nb->distance2 < r * r;
+  return nearestWithin(*m_others, local, r);
 }
 
 std::size_t RegionRaster::regionCells() const {

@@ -44,6 +44,7 @@ struct RegionRasterParams {
   double otherHeightTolerance = 0.004;  ///< m, other points farther off the region's surface do not bound it
   double clearanceReach = 0.002;        ///< m, the largest radius otherWithin answers for
   double voteScale = 2.5;               ///< the outline's vote: Gaussian kernel exp(-d^2 / (scale spacing)^2)
+  double voteWidthLimit = 0.002;        ///< m, the most that kernel's width (scale spacing) may be
 };
 
 class RegionRaster {
@@ -131,8 +132,8 @@ class RegionRaster {
   int m_cols = 0, m_rows = 0;
   std::vector<std::uint8_t> m_mask, m_selection;
   std::vector<float> m_height, m_edge, m_selectionEdge;
-  /// Per cell: 3D distance from the surface over its centre to the nearest other point (infinite where none
-  /// projects within clearanceReach and a cell).
+  /// Per region cell: 3D distance from the surface over its centre to the nearest other point (infinite where
+  /// none projects within clearanceReach and a cell).
   std::vector<float> m_clearance;
   std::shared_ptr<const PointIndex> m_others;  ///< the other points, in the frame
 };

@@ -392,9 +392,12 @@ PreparedRegion prepareRegion(const RegionFrame& frame, const std::vector<Eigen::
                              const ShotLayoutParams& params) {
   const double spot = params.spotDiameter;
   std::vector<Eigen::Vector3d> local(pos.size()), localNormals(pos.size());
-  double smin = std::numeric_limits<double>::infinity(), smax = -smin, tmin = smin, tmax = -smin;
+  double smin = std::numeric_limits<double>::infinity(), smax = -smin, tmin = smin, tmax = -smin, hmin = smin,
+         hmax = -smin;
   for (std::size_t i = 0; i < pos.size(); ++i) {
     local[i] = frame.toLocal(pos[i]);
+    hmin = std::min(hmin, local[i].z());
+    hmax = std::max(hmax, local[i].z());
     localNormals[i] = Eigen::Vector3d(nrm[i].dot(frame.a), nrm[i].dot(frame.b), nrm[i].dot(frame.n));
     smin = std::min(smin, local[i].x());
     smax = std::max(smax, local[i].x());
@@ -407,15 +410,19 @@ PreparedRegion prepareRegion(const RegionFrame& frame, const std::vector<Eigen::
   rp.maxHoleArea = spot * spot;
   rp.margin = spot;
   rp.clearanceReach = 0.5 * spot;
+  rp.voteWidthLimit = 0.5 * spot;  // outline features down to the spot's radius
   rp.cell = std::clamp(0.5 * pointSpacing, 1e-4, 5e-4);
   const double gridArea = (smax - smin + 2 * rp.margin) * (tmax - tmin + 2 * rp.margin);
   rp.cell = std::max(rp.cell, std::sqrt(gridArea / 4e6));  // at most about 4 million cells
+  // The points around: those within two spots of the region's box (in the plane and in height; farther
+  // ones neither bound its raster nor lie near a disk).
   auto nearby = [&](std::span<const SurfacePoint> pts) {
     std::vector<Eigen::Vector3d> out;
     for (const SurfacePoint& p : pts) {
       if (!p.x.allFinite()) continue;
       const Eigen::Vector3d l = frame.toLocal(p.x.cast<double>());
-      if (l.x() < smin - 2 * spot || l.x() > smax + 2 * spot || l.y() < tmin - 2 * spot || l.y() > tmax + 2 * spot) {
+      if (l.x() < smin - 2 * spot || l.x() > smax + 2 * spot || l.y() < tmin - 2 * spot || l.y() > tmax + 2 * spot ||
+          l.z() < hmin - 2 * spot || l.z() > hmax + 2 * spot) {
         continue;
       }
       out.push_back(l);

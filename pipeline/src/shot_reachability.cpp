@@ -15,6 +15,9 @@ constexpr int kTiltDirections = 8;
 // What "well clear" and "differ little" mean for clearlyFollowed: |sin q5|, |sin q3| >= 0.3 (17 degrees),
 // the wrist point 50 mm from the shoulder's plane, no joint turning more than 0.5 rad.
 constexpr double kClearWrist = 0.3, kClearElbow = 0.3, kClearShoulder = 0.05, kNearJoints = 0.5;
+// Consecutive shots of a row farther apart than this many spots, or whose normals differ by more than
+// this angle, are not a move along the row (the reachability check tilts no beam for it).
+constexpr double kRowGapSpots = 3.0, kRowTurn = 15.0 * std::numbers::pi / 180.0;
 
 struct Beam {
   ShotToolPose pose;
@@ -113,8 +116,13 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
     if (!shot.unreachable.empty()) continue;
     // The beam along the normal first; the tilted ones only if it will not do.
     std::vector<Beam> beams{{shot.pose, 0.0, -1}};
-    // Between rows the treatment may hop (the moves along a row are the ones to keep).
-    const bool sameRow = previousShot && previousShot->row == shot.row;
+    // Between rows the treatment may hop (the moves along a row are the ones to keep), and where a row
+    // jumps across a gap in the region (shots farther apart than a few spots) or turns over a fold (normals
+    // further apart than a few degrees of tilt could make up): no beam is tilted for such a move.
+    const double rowGap = kRowGapSpots * params.layout.spotDiameter;
+    const bool sameRow = previousShot && previousShot->row == shot.row &&
+                         (previousShot->position - shot.position).squaredNorm() <= rowGap * rowGap &&
+                         previousShot->normal.dot(shot.normal) >= std::cos(kRowTurn);
     std::optional<Choice> choice = reach.firstFollowed(beams, previous, sameRow);
     if (!choice) {
       reach.addTilted(shot, beams);
