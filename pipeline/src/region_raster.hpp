@@ -6,10 +6,11 @@
 //    along its tangent plane (first order, from its normal), Gaussian-weighted; cells beyond that reach take
 //    the nearest filled cell's height, so the surface extends flat past the region's edge;
 //  - on the region: where points of other regions lie about at the same height, the region's points
-//    outweigh theirs in a Gaussian vote (a kernel 2.5 spacings wide), which draws a smooth outline through a
-//    random sampling where the nearest point alone draws a ragged one; elsewhere the nearest region point
-//    is within half a spacing (plus half a cell); then the sampling holes are closed (and small enclosed
-//    holes that no outvoting point lies in filled).
+//    outweigh theirs in a Gaussian vote (a kernel 2.5 spacings wide, at most voteWidthLimit), which draws a
+//    smooth outline through a random sampling where the nearest point alone draws a ragged one; elsewhere
+//    the nearest region point is within half a spacing (plus half a cell); then the sampling holes are
+//    closed (and small enclosed holes that no outvoting point lies in filled);
+//  - the other points near each region cell, at any height, for the test that no disk holds one.
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstdint>

@@ -198,6 +198,38 @@ TEST(ShotLayout, RandomlySampledCapsHexBeatsSPathWithoutOverlap) {
   }
 }
 
+TEST(ShotLayout, ARandomlySampledSquareAmidOtherSkinHoldsTheRegularLattice) {
+  // The paper's 47 mm patch sampled at random (1.2 points per mm^2, as a mesh sampled for planning), amid
+  // other skin sampled alike out to 10 mm round it. The nearest sample alone would draw a ragged edge half
+  // a spacing either side of the true one; the vote draws it smooth, and the lattice fits as on the
+  // regular grid with nothing round it (143 shots), no disk over a point of the other skin.
+  std::vector<SurfacePoint> region, others;
+  std::uint64_t state = 2024;
+  auto uniform = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  const double side = 0.047, frame = 0.01;
+  const auto count = static_cast<std::size_t>(1.2e6 * (side + 2 * frame) * (side + 2 * frame));
+  for (std::size_t i = 0; i < count; ++i) {
+    const Eigen::Vector3d x(-frame + (side + 2 * frame) * uniform(), -frame + (side + 2 * frame) * uniform(), 0.0);
+    const bool inside = x.x() >= 0 && x.x() <= side && x.y() >= 0 && x.y() <= side;
+    (inside ? region : others).push_back(point(x, Eigen::Vector3d::UnitZ()));
+  }
+  auto layout = layoutShots(region, others, {});
+  ASSERT_TRUE(layout) << layout.error().message;
+  EXPECT_GE(layout->shots.size(), 143u);
+  for (const LayoutShot& s : layout->shots) {
+    for (const SurfacePoint& o : others) {
+      ASSERT_GE((o.x.cast<double>() - s.position).norm(), 0.002) << s.position.transpose();
+    }
+    // Inside the square but for the sampling: the edge is known to a fraction of the 0.9 mm spacing.
+    const double inset = std::min({s.position.x(), s.position.y(), side - s.position.x(), side - s.position.y()});
+    EXPECT_GE(inset, 0.002 - 3e-4) << s.position.transpose();
+  }
+  std::cout << "random 47 mm square amid other skin: " << layout->shots.size() << " shots\n";
+}
+
 TEST(ShotLayout, AScanVoxelSparserThanTheSpotStillGivesTheWholeLattice) {
   // A 2 mm voxel (the scan's) leaves about three samples under a 4 mm spot: the normal's kernel widens to
   // the six nearest samples instead of giving the site up.
