@@ -86,6 +86,38 @@ TEST(Registration, ColoredIcpRecoversWhatGeometryCannotSee) {
   EXPECT_TRUE(checkRegistration(*colored, initial, Eigen::Vector3d(0, 0, 0.08), {}));
 }
 
+TEST(Registration, AColourGradientNeedsFourNeighboursOrThePointKeepsOnlyItsGeometry) {
+  const Pose truth = makePose(Eigen::AngleAxisd(3 * kDeg, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix(),
+                              {0.004, -0.003, 0.0});
+  const Cloud target = cap(60000, 1);
+  const Cloud source = cap(50000, 2, truth.inverse());
+  const Error2 before = errorOf(Pose::Identity(), truth);
+  // No gradient fitted anywhere (more neighbours asked for than any point has): colored ICP keeps the
+  // geometric term alone, and the cap slides on itself as under point-to-plane.
+  ColoredIcpParams noGradients;
+  noGradients.minGradientNeighbours = 1 << 30;
+  auto geometric = coloredIcp(source, target, Pose::Identity(), noGradients);
+  auto colored = coloredIcp(source, target, Pose::Identity());
+  ASSERT_TRUE(geometric && colored);
+  const Error2 eg = errorOf(geometric->T, truth), ec = errorOf(colored->T, truth);
+  EXPECT_GT(eg.degrees, 0.2);
+  EXPECT_LT(ec.degrees, 0.5 * eg.degrees);
+  // A target sampled about 4 mm apart, sparser than the finest level's voxels: most of its points have fewer
+  // than four neighbours there and fit no gradient, and the few correspondences let the colour term turn
+  // the view far off (measured 118 degrees; geometry alone: 4 degrees). The guard refuses that result, so
+  // the reconstruction keeps the robot's pose for the view.
+  const Cloud sparse = cap(400, 7);
+  auto s = coloredIcp(source, sparse, Pose::Identity());
+  if (s) {
+    EXPECT_TRUE(s->T.matrix().allFinite());
+    const Error2 es = errorOf(s->T, truth);
+    std::cout << "sparse target: " << es.millimetres << " mm, " << es.degrees << " deg, fitness " << s->fitness << "\n";
+    EXPECT_FALSE(checkRegistration(*s, Pose::Identity(), Eigen::Vector3d(0, 0, 0.08), {}));
+  }
+  std::cout << "no gradients: " << eg.millimetres << " mm, " << eg.degrees << " deg; with them: " << ec.millimetres
+            << " mm, " << ec.degrees << " deg (from " << before.millimetres << " mm, " << before.degrees << " deg)\n";
+}
+
 TEST(Registration, BadInputsAndADivergedResultAreRefused) {
   const Cloud target = cap(20000, 3);
   Cloud plain = cap(20000, 4);
