@@ -113,13 +113,14 @@ RegionRaster::RegionRaster(std::span<const Eigen::Vector3d> local, std::span<con
   // the others. On a random sampling the nearest point alone draws a ragged outline (up to half a spacing
   // either side of the true edge), the vote a smooth one through it, and a stray point of another label among
   // the region's does not punch a hole in it. Where no other point is near, the region ends half a spacing
-  // (and half a cell) past its outermost points.
-  // The vote is a kernel density: each point's unit weight spread bilinearly over the four cells around it,
-  // blurred with the kernel exp(-d^2 / w^2) (w = voteScale spacings, at most voteWidthLimit), scaled so that a point on
-  // a cell gives it 1. A weight above exp(-4) (a point within 2 w) counts as present.
+  // (and half a cell) past its outermost points. The vote is a kernel density: each point's unit weight
+  // spread bilinearly over the four cells around it, blurred with the kernel exp(-d^2 / w^2) (w = voteScale
+  // spacings, at most voteWidthLimit), scaled so that a point on a cell gives it 1. A weight above exp(-4)
+  // (a point within 2 w) counts as present.
   const double width = std::min(params.voteScale * params.pointSpacing, params.voteWidthLimit);
   const double kernelCells = width / std::sqrt(2.0) / m_cell;  // its standard deviation, in cells
   auto voteOf = [&](std::span<const Eigen::Vector3d> pts, bool nearSurface) {
+    if (pts.empty()) return std::vector<float>(count, 0.0f);  // (no shared neighbours unless disks cross seams)
     cv::Mat weights = cv::Mat::zeros(m_rows, m_cols, CV_32F);
     for (const Eigen::Vector3d& o : pts) {
       const double fc = (o.x() - m_s0) / m_cell - 0.5, fr = (o.y() - m_t0) / m_cell - 0.5;
