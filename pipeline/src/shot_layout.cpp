@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -175,6 +176,18 @@ std::optional<Eigen::Vector3d> shotNormal(const PointIndex& index, const std::ve
   return mean.normalized();
 }
 
+/// A site may be shot: a step clear of the shots placed before, and its disk on the region (with
+/// disksInside off: its centre).
+bool diskAccepted(const RegionFrame& frame, const RegionRaster& raster, const LatticeSite& site, double r,
+                  const DiskPattern& disk, bool disksInside) {
+  if (!disksInside) return raster.onRegion(site.s, site.t);
+  // Nothing off the selection within the radius (and a cell): the disk fits, whatever its normal.
+  if (raster.onRegion(site.s, site.t) && raster.selectionEdgeDistance(site.s, site.t) >= r + raster.cell()) {
+    return !coversBoundingPoint(frame, raster, site.s, site.t, site.x, r);
+  }
+  return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r, disk);
+}
+
 /// Per raster cell: a shot at the surface point over the cell's centre would be accepted (its disk lies on
 /// the region, or with disksInside off its centre does, and it keeps one step from every placed shot).
 std::vector<std::uint8_t> acceptanceMap(const RegionFrame& frame, const RegionRaster& raster,
@@ -186,23 +199,10 @@ std::vector<std::uint8_t> acceptanceMap(const RegionFrame& frame, const RegionRa
     const auto k = static_cast<std::size_t>(i);
     if (!raster.cellOnRegion(k)) continue;
     const double s = raster.cellS(k), t = raster.cellT(k);
-    ok[k] = !disksInside || diskOnRegion(frame, raster, frame.toWorld(s, t, raster.height(s, t)),
-                                         detail::surfaceNormal(frame, raster, s, t), r, disk);
+    ok[k] = diskAccepted(frame, raster, {s, t, frame.toWorld(s, t, raster.height(s, t))}, r, disk, disksInside);
   }
   for (const LayoutShot& p : placed) detail::clearAround(frame, raster, ok, p.position, step);
   return ok;
-}
-
-/// A site may be shot: a step clear of the shots placed before, and its disk on the region (with
-/// disksInside off: its centre).
-bool diskAccepted(const RegionFrame& frame, const RegionRaster& raster, const LatticeSite& site, double r,
-                  const DiskPattern& disk, bool disksInside) {
-  if (!disksInside) return raster.onRegion(site.s, site.t);
-  // Nothing off the selection within the radius (and a cell): the disk fits, whatever its normal.
-  if (raster.onRegion(site.s, site.t) && raster.selectionEdgeDistance(site.s, site.t) >= r + raster.cell()) {
-    return !coversBoundingPoint(frame, raster, site.s, site.t, site.x, r);
-  }
-  return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r, disk);
 }
 
 bool siteAccepted(const RegionFrame& frame, const RegionRaster& raster, const SpacingGrid& placed,
@@ -240,7 +240,7 @@ class PlacedNearby {
 struct Candidate {
   std::vector<std::vector<LatticeSite>> rows;  ///< the accepted sites per lattice row
   std::size_t accepted = 0, sites = 0;
-  double phaseS = 0, phaseT = 0;
+  double angle = 0, phaseS = 0, phaseT = 0;
 };
 
 /// Sites added off the lattice join the row of the site nearest to them (within twelve steps; the first
@@ -438,11 +438,12 @@ PreparedRegion prepareRegion(const RegionFrame& frame, const std::vector<Eigen::
   return out;
 }
 
-/// The lattice with its rows turned by `angle` (in the region's plane) at the phase (row 0's position
-/// across, its first site's along) that holds the most shots: phaseSteps^2 phases ranked, finer ones around
-/// the best few ranked, the best exactPhases of them grown.
-Candidate searchLattice(const PreparedRegion& region, const std::vector<std::uint8_t>& fits, double angle,
-                        const SpacingGrid& placed, const DiskPattern& disk, const ShotLayoutParams& params) {
+/// The lattice at the orientation and phase that hold the most shots. Per orientation (rows turned by an
+/// angle in the region's plane), phaseSteps^2 phases (row 0's position across, its first site's along) are
+/// ranked, and finer ones around the best few; the best exactPhases of all orientations are grown.
+Candidate searchLattice(const PreparedRegion& region, const std::vector<std::uint8_t>& fits,
+                        std::span<const double> angles, const SpacingGrid& placed, const DiskPattern& disk,
+                        const ShotLayoutParams& params) {
   const RegionFrame& frame = region.frame;
   const RegionRaster& raster = *region.raster;
   const double spot = params.spotDiameter;
@@ -453,20 +454,24 @@ Candidate searchLattice(const PreparedRegion& region, const std::vector<std::uin
   auto accepted = [&](const LatticeSite& site) {
     return siteAccepted(frame, raster, placed, site, step, r, disk, params.disksInside);
   };
-  auto grow = [&](double phaseS, double phaseT) {
+  auto lattice = [&](double angle, double phaseS, double phaseT) {
     detail::LatticeParams lp;
     lp.step = step;
     lp.hexagonal = hex;
     lp.phaseS = phaseS;
     lp.phaseT = phaseT;
     lp.angle = angle;
+    return detail::growLattice(frame, raster, lp);
+  };
+  auto grow = [&](double angle, double phaseS, double phaseT) {
     Candidate c;
+    c.angle = angle;
     c.phaseS = phaseS;
     c.phaseT = phaseT;
     // Sites whose disk may be shot and that keep a step from the sites kept before them (the lattice's
     // defects on curved skin can bring two closer).
     SpacingGrid kept(step);
-    for (const std::vector<LatticeSite>& row : detail::growLattice(frame, raster, lp)) {
+    for (const std::vector<LatticeSite>& row : lattice(angle, phaseS, phaseT)) {
       std::vector<LatticeSite> good;
       for (const LatticeSite& site : row) {
         ++c.sites;
@@ -487,81 +492,84 @@ Candidate searchLattice(const PreparedRegion& region, const std::vector<std::uin
   // holding most shots wins (ties: the better ranked), which does not depend on the number of threads.
   // Shifting the seed by an arc length shifts every site by about that arc length along the surface, so in
   // the raster's parameters each site moves by the shift scaled by the surface's slope there.
-  const Eigen::Vector2d along(std::cos(angle), std::sin(angle)), across(-along.y(), along.x());
-  struct BaseSite {
-    Eigen::Vector2d st, stretch;  ///< parameters; d(arc length)/d(parameter) along and across the rows there
-  };
-  auto stretchAt = [&](double s, double t) {
-    const double e = 2 * raster.cell();
-    const double hs = (raster.height(s + e, t) - raster.height(s - e, t)) / (2 * e);
-    const double ht = (raster.height(s, t + e) - raster.height(s, t - e)) / (2 * e);
-    const double ha = hs * along.x() + ht * along.y(), hc = hs * across.x() + ht * across.y();
-    return Eigen::Vector2d(std::sqrt(1 + ha * ha), std::sqrt(1 + hc * hc));
-  };
-  // The parameters a phase (arc lengths along and across the rows) moves a point with this stretch by.
-  auto shift = [&](const Eigen::Vector2d& phase, const Eigen::Vector2d& stretch) -> Eigen::Vector2d {
-    return phase.x() / stretch.x() * along + phase.y() / stretch.y() * across;
-  };
-  const Eigen::Vector2d seedStretch = stretchAt(0, 0);
-  std::vector<BaseSite> base;
-  {
-    detail::LatticeParams lp;
-    lp.step = step;
-    lp.hexagonal = hex;
-    lp.angle = angle;
-    for (const std::vector<LatticeSite>& row : detail::growLattice(frame, raster, lp)) {
-      for (const LatticeSite& site : row) base.push_back({{site.s, site.t}, stretchAt(site.s, site.t)});
-    }
-  }
-  // A phase is the seed's shift in arc length (along, across the rows).
-  auto score = [&](const Eigen::Vector2d& phase) {
-    std::size_t n = 0;
-    for (const BaseSite& b : base) {
-      const Eigen::Vector2d q = b.st + shift(phase, b.stretch);
-      const auto k = raster.cellAt(q.x(), q.y());
-      if (k && fits[*k]) ++n;
-    }
-    return n;
-  };
   struct Ranked {
-    Eigen::Vector2d phase;
+    double angle;
+    Eigen::Vector2d phase;  ///< the seed's shift in arc length (along, across the rows)
+    Eigen::Vector2d seed;   ///< the same in the raster's parameters
     std::size_t score;
   };
-  auto rank = [&](const std::vector<Eigen::Vector2d>& trialPhases) {
-    std::vector<Ranked> ranked(trialPhases.size());
-    for (std::size_t k = 0; k < trialPhases.size(); ++k) ranked[k] = {trialPhases[k], score(trialPhases[k])};
-    std::stable_sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
-    return ranked;
-  };
-  const int phases = params.phaseSteps;
-  std::vector<Eigen::Vector2d> coarse;
-  for (int i = 0; i < phases; ++i) {
-    for (int j = 0; j < phases; ++j) coarse.emplace_back(step * i / phases, pitch * j / phases);
-  }
-  const std::vector<Ranked> coarseRanked = rank(coarse);
-  // A finer search (a quarter of the coarse step) around the best few coarse phases.
-  std::vector<Eigen::Vector2d> fine;
-  for (std::size_t c = 0; c < std::min<std::size_t>(params.refinedPhases, coarseRanked.size()); ++c) {
-    for (int i = -2; i <= 2; ++i) {
-      for (int j = -2; j <= 2; ++j) {
-        fine.push_back(coarseRanked[c].phase + Eigen::Vector2d(step * i / (4.0 * phases), pitch * j / (4.0 * phases)));
+  std::vector<Ranked> fineRanked;
+  for (const double angle : angles) {
+    const Eigen::Vector2d along(std::cos(angle), std::sin(angle)), across(-along.y(), along.x());
+    struct BaseSite {
+      Eigen::Vector2d st, stretch;  ///< parameters; d(arc length)/d(parameter) along and across the rows there
+    };
+    auto stretchAt = [&](double s, double t) {
+      const double e = 2 * raster.cell();
+      const double hs = (raster.height(s + e, t) - raster.height(s - e, t)) / (2 * e);
+      const double ht = (raster.height(s, t + e) - raster.height(s, t - e)) / (2 * e);
+      const double ha = hs * along.x() + ht * along.y(), hc = hs * across.x() + ht * across.y();
+      return Eigen::Vector2d(std::sqrt(1 + ha * ha), std::sqrt(1 + hc * hc));
+    };
+    // The parameters a phase (arc lengths along and across the rows) moves a point with this stretch by.
+    auto shift = [&](const Eigen::Vector2d& phase, const Eigen::Vector2d& stretch) -> Eigen::Vector2d {
+      return phase.x() / stretch.x() * along + phase.y() / stretch.y() * across;
+    };
+    const Eigen::Vector2d seedStretch = stretchAt(0, 0);
+    std::vector<BaseSite> base;
+    for (const std::vector<LatticeSite>& row : lattice(angle, 0, 0)) {
+      for (const LatticeSite& site : row) base.push_back({{site.s, site.t}, stretchAt(site.s, site.t)});
+    }
+    auto rank = [&](const std::vector<Eigen::Vector2d>& trialPhases) {
+      std::vector<Ranked> ranked(trialPhases.size());
+      for (std::size_t k = 0; k < trialPhases.size(); ++k) {
+        std::size_t n = 0;
+        for (const BaseSite& b : base) {
+          const Eigen::Vector2d q = b.st + shift(trialPhases[k], b.stretch);
+          const auto cell = raster.cellAt(q.x(), q.y());
+          if (cell && fits[*cell]) ++n;
+        }
+        ranked[k] = {angle, trialPhases[k], shift(trialPhases[k], seedStretch), n};
+      }
+      std::stable_sort(ranked.begin(), ranked.end(),
+                       [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
+      return ranked;
+    };
+    const int phases = params.phaseSteps;
+    std::vector<Eigen::Vector2d> coarse;
+    for (int i = 0; i < phases; ++i) {
+      for (int j = 0; j < phases; ++j) coarse.emplace_back(step * i / phases, pitch * j / phases);
+    }
+    const std::vector<Ranked> coarseRanked = rank(coarse);
+    // A finer search (a quarter of the coarse step) around the best few coarse phases.
+    std::vector<Eigen::Vector2d> fine;
+    for (std::size_t c = 0; c < std::min<std::size_t>(params.refinedPhases, coarseRanked.size()); ++c) {
+      for (int i = -2; i <= 2; ++i) {
+        for (int j = -2; j <= 2; ++j) {
+          fine.push_back(coarseRanked[c].phase +
+                         Eigen::Vector2d(step * i / (4.0 * phases), pitch * j / (4.0 * phases)));
+        }
       }
     }
+    const std::vector<Ranked> ranked = rank(fine);
+    fineRanked.insert(fineRanked.end(), ranked.begin(), ranked.end());
   }
-  const std::vector<Ranked> fineRanked = rank(fine);
-  std::vector<Eigen::Vector2d> trials;
+  // The orientations' phases ranked together (ties: the earlier orientation).
+  std::stable_sort(fineRanked.begin(), fineRanked.end(),
+                   [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
+  std::vector<Ranked> trials;
   for (const Ranked& f : fineRanked) {
     if (trials.size() == static_cast<std::size_t>(params.exactPhases)) break;
-    const bool repeated = std::any_of(trials.begin(), trials.end(),
-                                      [&](const Eigen::Vector2d& t) { return (t - f.phase).norm() < 1e-12; });
-    if (!repeated) trials.push_back(f.phase);
+    const bool repeated = std::any_of(trials.begin(), trials.end(), [&](const Ranked& t) {
+      return t.angle == f.angle && (t.phase - f.phase).norm() < 1e-12;
+    });
+    if (!repeated) trials.push_back(f);
   }
   std::vector<Candidate> results(trials.size());
 #pragma omp parallel for schedule(dynamic)
   for (std::ptrdiff_t k = 0; k < static_cast<std::ptrdiff_t>(trials.size()); ++k) {
-    const auto u = static_cast<std::size_t>(k);
-    const Eigen::Vector2d seed = shift(trials[u], seedStretch);
-    results[u] = grow(seed.x(), seed.y());
+    const Ranked& t = trials[static_cast<std::size_t>(k)];
+    results[static_cast<std::size_t>(k)] = grow(t.angle, t.seed.x(), t.seed.y());
   }
   std::size_t best = 0;
   for (std::size_t k = 1; k < results.size(); ++k) {
@@ -678,9 +686,11 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
       rimSites += chain.size();
     }
   }
-  auto layout = [&](double angle, bool withRim) {
-    Oriented o{angle, searchLattice(prepared, withRim ? rimFits : prepared.fits, angle, withRim ? rimPlaced : placed,
-                                    disk, params)};
+  auto layout = [&](std::span<const double> orientations, bool withRim) {
+    Oriented o;
+    o.lattice = searchLattice(prepared, withRim ? rimFits : prepared.fits, orientations, withRim ? rimPlaced : placed,
+                              disk, params);
+    o.angle = o.lattice.angle;
     RowJoiner rows(raster, o.lattice.rows, step);
     if (withRim) {
       // A rim site next to the lattice joins its row; runs of sites away from it are rows of their own.
@@ -699,22 +709,18 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
       o.rimShots = rimSites;
     }
     if (params.fillGaps) o.gapShots = fillGaps(frame, raster, rows, step, 0.5 * spot, placed, disk, params);
-    rows.sortRows({std::cos(angle), std::sin(angle)});
+    rows.sortRows({std::cos(o.angle), std::sin(o.angle)});
     return o;
   };
-  std::optional<Oriented> chosen;
-  for (const double angle : angles) {
-    Oriented o = layout(angle, false);
-    if (!chosen || o.total() > chosen->total()) chosen = std::move(o);
-  }
+  Oriented chosen = layout(angles, false);
   // The rim's chain with the lattice at the orientation that served best without it.
   if (!rim.empty()) {
-    Oriented o = layout(chosen->angle, true);
-    if (o.total() > chosen->total()) chosen = std::move(o);
+    Oriented o = layout(std::span<const double>(&chosen.angle, 1), true);
+    if (o.total() > chosen.total()) chosen = std::move(o);
   }
   if (params.pattern == ShotPattern::Hex && params.relax) {
     std::vector<LatticeSite*> sites;
-    for (std::vector<LatticeSite>& row : chosen->lattice.rows) {
+    for (std::vector<LatticeSite>& row : chosen.lattice.rows) {
       for (LatticeSite& site : row) sites.push_back(&site);
     }
     const PlacedNearby nearby(frame, raster, around.placed, step);
@@ -724,10 +730,10 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     detail::RelaxationParams rp;
     rp.step = step;
     const std::vector<LatticeSite> added = detail::relaxAndInsert(frame, raster, prepared.fits, sites, accept, rp);
-    for (const LatticeSite& q : added) joinInPlace(chosen->lattice.rows, q);
+    for (const LatticeSite& q : added) joinInPlace(chosen.lattice.rows, q);
     out.relaxedShots = added.size();
   }
-  const Oriented* best = &*chosen;
+  const Oriented* best = &chosen;
   out.rowDirection = (std::cos(best->angle) * frame.a + std::sin(best->angle) * frame.b).normalized();
   out.stackDirection = frame.n.cross(out.rowDirection);
   out.area = static_cast<double>(raster.regionCells()) * raster.cell() * raster.cell();

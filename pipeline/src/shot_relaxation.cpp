@@ -281,7 +281,7 @@ std::vector<LatticeSite> relaxAndInsert(const RegionFrame& frame, const RegionRa
       ++failed;
       changed = false;
       for (Hole& h : holes) {
-        if (std::hypot(h.site.s - q.s, h.site.t - q.t) < 0.25 * params.step) h.alive = false;
+        if (std::hypot(h.site.s - q.s, h.site.t - q.t) < params.triedRadius * params.step) h.alive = false;
       }
     }
     if (changed) {

@@ -35,7 +35,8 @@ struct RelaxationParams {
   int iterations = 60;                 ///< moves per site of the neighbourhood before a hole is given up
   double overRelaxation = 1.6;         ///< factor on the share of an overlap between movable sites
   double overshoot = 0.001;            ///< pushes aim this fraction past a step (fewer moves)
-  int failedHoles = 20;                ///< tries in a row that found no room before the search gives up
+  double triedRadius = 0.25;           ///< steps: holes this near one that found no room are not tried
+  int failedHoles = 10;                ///< tries in a row that found no room before the search gives up
   /// A hole is given up early when the relaxation stalls: the largest push of a window of moves is still
   /// above stallFloor steps and more than stallRatio of the largest push stallLag windows before.
   int stallWindow = 500;

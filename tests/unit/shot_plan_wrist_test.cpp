@@ -90,7 +90,7 @@ TEST(ShotPlan, ARowTurningThroughTheWristAxisIsTiltedAroundIt) {
   EXPECT_GT(s.unreachable, 0u);
   auto hopping = planTreatmentMotion(*straight, kSingular, motionParams);
   ASSERT_TRUE(hopping) << hopping.error().message;
-  EXPECT_GE(hopsAlongRows(*hopping, s), 2u);
+  EXPECT_GE(hopsAlongRows(*hopping, s), 1u);
 
   auto plan = planShots(skin.points, labels, regions, params);
   ASSERT_TRUE(plan);

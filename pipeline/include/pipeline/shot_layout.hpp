@@ -48,7 +48,9 @@ struct ShotLayoutParams {
   double spacingMargin = 0.002;
   int phaseSteps = 12;    ///< lattice phases ranked along and across the rows (phaseSteps^2, then finer)
   int refinedPhases = 8;  ///< the best coarse phases searched finer around (at a quarter of the step)
-  int exactPhases = 32;   ///< of all those, the best ranked grown exactly (the one holding most shots wins)
+  /// Of all those, at every orientation tried (the hexagonal layout tries four), the best ranked grown
+  /// exactly; the one holding most shots wins.
+  int exactPhases = 32;
   /// Then add a disk wherever one still fits (along ragged edges, at the lattice's defects on curved skin),
   /// nearest the region's edge first; it joins the nearest row.
   bool fillGaps = true;
