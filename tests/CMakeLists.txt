@@ -207,6 +207,9 @@ laser_add_test(face_regions_test
   SOURCES unit/face_regions_test.cpp
   LIBS skinlaser::pipeline nlohmann_json::nlohmann_json LABELS unit)
 add_dependencies(face_regions_test skinlaser_assets)
+laser_add_test(point_index_test
+  SOURCES unit/point_index_test.cpp
+  LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(shot_layout_test
   SOURCES unit/shot_layout_test.cpp
   LIBS skinlaser::pipeline LABELS unit)

@@ -86,4 +86,16 @@ std::optional<Neighbor> PointIndex::nearestPoint(const Eigen::Vector3d& query) c
   return Neighbor{m_impl->original[idx], d2};
 }
 
+std::optional<Neighbor> PointIndex::nearestWithin(const Eigen::Vector3d& query, double radius) const {
+  if (!m_impl->tree || !query.allFinite() || !(radius > 0)) return std::nullopt;
+  std::uint32_t idx = 0;
+  double d2 = 0;
+  nanoflann::KNNResultSet<double, std::uint32_t> result(1);
+  result.init(&idx, &d2);
+  d2 = radius * radius;  // the result set's worst distance: the search prunes every branch beyond it
+  m_impl->tree->findNeighbors(result, query.data(), nanoflann::SearchParams());
+  if (result.size() != 1 || !(d2 < radius * radius)) return std::nullopt;
+  return Neighbor{m_impl->original[idx], d2};
+}
+
 }  // namespace skinlaser

@@ -16,8 +16,7 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 bool nearestWithin(const PointIndex& index, const Eigen::Vector3d& x, double r) {
-  const auto nb = index.nearestPoint(x);
-  return nb && nb->distance2 < r * r;
+  return index.nearestWithin(x, r).has_value();
 }
 
 /// Cells without a value take the value of the nearest cell with one (breadth-first, 4-neighbour).
@@ -188,7 +187,9 @@ RegionRaster::RegionRaster(std::span<const Eigen::Vector3d> local, std::span<con
       const auto k = static_cast<std::size_t>(i);
       if (!m_mask[k] || projected[k] >= reach) continue;
       const double s = cellS(k), t = cellT(k);
-      if (const auto nb = m_others->nearestPoint({s, t, height(s, t)})) m_clearance[k] = std::sqrt(nb->distance2);
+      // Nothing nearer than the reach: the reach (otherWithin's bounds hold with it).
+      const auto nb = m_others->nearestWithin({s, t, height(s, t)}, reach);
+      m_clearance[k] = nb ? static_cast<float>(std::sqrt(nb->distance2)) : static_cast<float>(reach);
     }
   }
   m_edge = distanceToOff(m_mask);

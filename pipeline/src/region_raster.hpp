@@ -133,8 +133,8 @@ class RegionRaster {
   int m_cols = 0, m_rows = 0;
   std::vector<std::uint8_t> m_mask, m_selection;
   std::vector<float> m_height, m_edge, m_selectionEdge;
-  /// Per region cell: 3D distance from the surface over its centre to the nearest other point (infinite where
-  /// none projects within clearanceReach and a cell).
+  /// Per region cell: 3D distance from the surface over its centre to the nearest other point, at most
+  /// clearanceReach and two cells (that where none is nearer; infinite where none projects that near).
   std::vector<float> m_clearance;
   std::shared_ptr<const PointIndex> m_others;  ///< the other points, in the frame
 };

@@ -443,7 +443,7 @@ PreparedRegion prepareRegion(const RegionFrame& frame, const std::vector<Eigen::
 /// ranked, and finer ones around the best few; the best exactPhases of all orientations are grown.
 Candidate searchLattice(const PreparedRegion& region, const std::vector<std::uint8_t>& fits,
                         std::span<const double> angles, const SpacingGrid& placed, const DiskPattern& disk,
-                        const ShotLayoutParams& params) {
+                        const ShotLayoutParams& params, int exactPhases) {
   const RegionFrame& frame = region.frame;
   const RegionRaster& raster = *region.raster;
   const double spot = params.spotDiameter;
@@ -559,7 +559,7 @@ Candidate searchLattice(const PreparedRegion& region, const std::vector<std::uin
                    [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
   std::vector<Ranked> trials;
   for (const Ranked& f : fineRanked) {
-    if (trials.size() == static_cast<std::size_t>(params.exactPhases)) break;
+    if (trials.size() == static_cast<std::size_t>(exactPhases)) break;
     const bool repeated = std::any_of(trials.begin(), trials.end(), [&](const Ranked& t) {
       return t.angle == f.angle && (t.phase - f.phase).norm() < 1e-12;
     });
@@ -596,7 +596,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   const double spot = params.spotDiameter;
   if (!std::isfinite(spot) || spot <= 0) return makeError(ErrorCode::InvalidArgument, "shot layout: spot must be > 0");
   if (!(params.normalRadius >= 0) || params.rimSamples < 4 || params.phaseSteps < 1 || params.phaseSteps > 64 ||
-      params.exactPhases < 1 || params.refinedPhases < 1 ||
+      params.exactPhases < 1 || params.rimExactPhases < 1 || params.refinedPhases < 1 ||
       !(params.spacingMargin >= 0 && params.spacingMargin < 0.5)) {
     return makeError(ErrorCode::InvalidArgument,
                      "shot layout: normal radius, rim samples, phase steps or spacing margin invalid");
@@ -689,7 +689,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   auto layout = [&](std::span<const double> orientations, bool withRim) {
     Oriented o;
     o.lattice = searchLattice(prepared, withRim ? rimFits : prepared.fits, orientations, withRim ? rimPlaced : placed,
-                              disk, params);
+                              disk, params, withRim ? params.rimExactPhases : params.exactPhases);
     o.angle = o.lattice.angle;
     RowJoiner rows(raster, o.lattice.rows, step);
     if (withRim) {

@@ -15,18 +15,28 @@ namespace skinlaser {
 
 namespace {
 /// A region's points and what lies around it: the points of the other selected regions are shared (a
-/// disk may reach over them) when disks cross seams, bounding otherwise, like every unselected point.
+/// disk may reach over them) when disks cross seams, bounding otherwise, like every unselected point. Only
+/// the points within `reach` of the region's box are kept around it (farther ones are farther than that
+/// from every point of the region).
 struct RegionPoints {
   std::vector<SurfacePoint> inside, bounding, shared;
 };
 
 RegionPoints splitAround(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
-                         std::span<const FaceRegion> regions, FaceRegion region, bool disksCrossSeams) {
+                         std::span<const FaceRegion> regions, FaceRegion region, bool disksCrossSeams, double reach) {
   RegionPoints out;
+  Eigen::AlignedBox3f box;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (labels[i] == region) {
-      out.inside.push_back(points[i]);
-    } else if (disksCrossSeams && std::find(regions.begin(), regions.end(), labels[i]) != regions.end()) {
+    if (labels[i] != region) continue;
+    out.inside.push_back(points[i]);
+    if (points[i].x.allFinite()) box.extend(points[i].x);
+  }
+  if (box.isEmpty()) return out;
+  const auto margin = Eigen::Vector3f::Constant(static_cast<float>(reach));
+  box = Eigen::AlignedBox3f(box.min() - margin, box.max() + margin);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (labels[i] == region || !box.contains(points[i].x)) continue;
+    if (disksCrossSeams && std::find(regions.begin(), regions.end(), labels[i]) != regions.end()) {
       out.shared.push_back(points[i]);
     } else {
       out.bounding.push_back(points[i]);
@@ -58,7 +68,8 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   auto layoutRegion = [&](std::size_t k, std::span<const LayoutShot> placed) {
     // Nothing may leave the parallel loop below: running out of memory fails this region, not the program.
     try {
-      RegionPoints pts = splitAround(points, labels, regions, regions[k], params.disksCrossSeams);
+      // The layout looks at the points within two spots of the region (shot_layout.hpp).
+      RegionPoints pts = splitAround(points, labels, regions, regions[k], params.disksCrossSeams, 2.5 * spot);
       RegionSurroundings around;
       around.bounding = pts.bounding;
       around.shared = pts.shared;

@@ -33,7 +33,7 @@ struct RelaxationParams {
   double largestNeighbourhood = 15.0;  ///< steps: sites this near that a move runs into may move too
   int maxMoves = 30000;                ///< moves at most before a hole is given up
   int iterations = 60;                 ///< moves per site of the neighbourhood before a hole is given up
-  double overRelaxation = 1.6;         ///< factor on the share of an overlap between movable sites
+  double overRelaxation = 1.8;         ///< factor on the share of an overlap between movable sites
   double overshoot = 0.001;            ///< pushes aim this fraction past a step (fewer moves)
   double triedRadius = 0.25;           ///< steps: holes this near one that found no room are not tried
   int failedHoles = 10;                ///< tries in a row that found no room before the search gives up

@@ -30,6 +30,9 @@ class PointIndex {
   std::vector<Neighbor> nearest(const Eigen::Vector3d& query, std::size_t k) const;
   /// The nearest indexed point (none when the index is empty or the query not finite); allocates nothing.
   std::optional<Neighbor> nearestPoint(const Eigen::Vector3d& query) const;
+  /// The nearest indexed point nearer than `radius` (none when there is none); allocates nothing, and
+  /// searches only that far.
+  std::optional<Neighbor> nearestWithin(const Eigen::Vector3d& query, double radius) const;
 
  private:
   struct Impl;

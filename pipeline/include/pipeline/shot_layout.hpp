@@ -51,6 +51,9 @@ struct ShotLayoutParams {
   /// Of all those, at every orientation tried (the hexagonal layout tries four), the best ranked grown
   /// exactly; the one holding most shots wins.
   int exactPhases = 32;
+  /// The same for the lattice that fills what the rim's chain leaves (at the orientation that served best
+  /// without it).
+  int rimExactPhases = 8;
   /// Then add a disk wherever one still fits (along ragged edges, at the lattice's defects on curved skin),
   /// nearest the region's edge first; it joins the nearest row.
   bool fillGaps = true;
