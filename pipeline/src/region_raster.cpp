@@ -180,7 +180,7 @@ RegionRaster::RegionRaster(std::span<const Eigen::Vector3d> local, std::span<con
       if (const auto k = cellAt(o.x(), o.y())) free[*k] = 0;
     }
     const std::vector<float> projected = distanceToOff(free);
-    m_others = std::make_shared<const PointIndex>(others);
+    m_others = std::make_unique<const PointIndex>(others);
     const double reach = params.clearanceReach + 2 * m_cell;
 #pragma omp parallel for schedule(dynamic, 1024)
     for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(count); ++i) {

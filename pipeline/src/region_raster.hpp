@@ -136,7 +136,7 @@ class RegionRaster {
   /// Per region cell: 3D distance from the surface over its centre to the nearest other point, at most
   /// clearanceReach and two cells (that where none is nearer; infinite where none projects that near).
   std::vector<float> m_clearance;
-  std::shared_ptr<const PointIndex> m_others;  ///< the other points, in the frame
+  std::unique_ptr<const PointIndex> m_others;  ///< the other points, in the frame
 };
 
 }  // namespace skinlaser::detail

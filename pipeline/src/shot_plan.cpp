@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 #include <string>
 
 #include "pipeline/shot_to_shot_move.hpp"
@@ -86,7 +87,7 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   // clear of the shots before it); otherwise the smallest region comes first, so that a shot lost at a seam
   // is lost by the region where it covers more of the area.
   std::vector<std::size_t> seamOrder(regions.size());
-  for (std::size_t k = 0; k < seamOrder.size(); ++k) seamOrder[k] = k;
+  std::iota(seamOrder.begin(), seamOrder.end(), std::size_t{0});
   if (!params.disksCrossSeams) {
     // Disks inside their own regions do not depend on one another's shots (each region's raster ends at
     // the seam): the regions are laid out in parallel, the largest first, and the seam check below drops
@@ -96,7 +97,7 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
       const auto it = std::find(regions.begin(), regions.end(), label);
       if (it != regions.end()) ++count[static_cast<std::size_t>(it - regions.begin())];
     }
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::iota(order.begin(), order.end(), std::size_t{0});
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return count[a] > count[b]; });
     seamOrder.assign(order.rbegin(), order.rend());
 #pragma omp parallel for schedule(dynamic, 1)
@@ -172,7 +173,7 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   // regions with the most shots first.
   if (params.checkReachability) {
     std::vector<std::size_t> order(plan.regions.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::iota(order.begin(), order.end(), std::size_t{0});
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
       return plan.regions[a].shots.size() > plan.regions[b].shots.size();
     });
