@@ -80,6 +80,11 @@ class Surface {
   const RegionRaster& m_raster;
 };
 
+/// Distances this little short of a step count as a step: atDistances places a site to a part in 1e8 of its
+/// distances, and a slide or a clearance test at a tighter tolerance fires on its rounding alone (the square
+/// lattice then lost about 3 % of its sites on curved skin, slid off their parents and dropped).
+constexpr double kNearStep = 1 - 1e-6;
+
 Eigen::Vector2d direction(const LatticeSite& from, const LatticeSite& to) {
   Eigen::Vector2d d(to.s - from.s, to.t - from.t);
   const double n = d.norm();
@@ -128,14 +133,14 @@ std::vector<LatticeSite> nextRow(const Surface& surface, const std::vector<Latti
     if (side * (d.x() * v.y() - d.y() * v.x()) <= 0) continue;  // converged to the wrong side
     // The parent it stays one step from when it has to slide along the row.
     const LatticeSite& anchor = hexagonal ? q : p;
-    if (!out.empty() && (site->x - out.back().x).norm() < step * (1 - 1e-9)) {
+    if (!out.empty() && (site->x - out.back().x).norm() < step * kNearStep) {
       const LatticeSite& last = out.back();
       const Eigen::Vector2d g = Eigen::Vector2d(site->s, site->t) + 0.25 * step * direction(last, *site);
       auto slid = surface.atDistances(last, step, anchor, step, g.x(), g.y());
       if (!slid || direction(last, *slid).dot(d) <= 0) continue;
       bool clear = true;
       for (std::size_t k = (j > 0 ? j - 1 : 0); k < std::min(parents.size(), j + 3); ++k) {
-        if ((slid->x - parents[k].x).norm() < step * (1 - 1e-9)) clear = false;
+        if ((slid->x - parents[k].x).norm() < step * kNearStep) clear = false;
       }
       if (!clear) continue;
       site = slid;
