@@ -440,11 +440,11 @@ PreparedRegion prepareRegion(const RegionFrame& frame, const std::vector<Eigen::
 /// The lattice at the orientation and phase that hold the most shots. Per orientation (rows turned by an
 /// angle in the region's plane), phaseSteps^2 phases (row 0's position across, its first site's along) are
 /// ranked, and finer ones around the best few; the best exactPhases of all orientations are grown.
-Candidate searchLattice(const PreparedRegion& region, const std::vector<std::uint8_t>& fits,
-                        std::span<const double> angles, const SpacingGrid& placed, const DiskPattern& disk,
-                        const ShotLayoutParams& params, int exactPhases) {
+Candidate searchLattice(const PreparedRegion& region, std::span<const double> angles, const SpacingGrid& placed,
+                        const DiskPattern& disk, const ShotLayoutParams& params, int exactPhases) {
   const RegionFrame& frame = region.frame;
   const RegionRaster& raster = *region.raster;
+  const std::vector<std::uint8_t>& fits = region.fits;
   const double spot = params.spotDiameter;
   const bool hex = params.pattern == ShotPattern::Hex;
   const double step = spot * (1.0 + params.spacingMargin);
@@ -595,7 +595,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   const double spot = params.spotDiameter;
   if (!std::isfinite(spot) || spot <= 0) return makeError(ErrorCode::InvalidArgument, "shot layout: spot must be > 0");
   if (!(params.normalRadius >= 0) || params.rimSamples < 4 || params.phaseSteps < 1 || params.phaseSteps > 64 ||
-      params.exactPhases < 1 || params.rimExactPhases < 1 || params.refinedPhases < 1 ||
+      params.exactPhases < 1 || params.hexExactPhases < 1 || params.refinedPhases < 1 ||
       !(params.spacingMargin >= 0 && params.spacingMargin < 0.5)) {
     return makeError(ErrorCode::InvalidArgument,
                      "shot layout: normal radius, rim samples, phase steps or spacing margin invalid");
@@ -664,35 +664,25 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     std::size_t total() const { return lattice.accepted + gapShots + rimShots; }
   };
   const double step = spot * (1.0 + params.spacingMargin);
-  // The hexagonal layout also tries a chain of disks along the rim (rim_chain.hpp), the lattice filling
-  // what it leaves, and keeps it where it holds more shots (on narrow or ragged regions such as the upper
-  // lip).
+  // The hexagonal layout also tries a chain of disks along the rim (rim_chain.hpp), filled inwards, and
+  // keeps it where it holds more shots (on narrow or ragged regions such as the upper lip).
+  auto accept = [&](const LatticeSite& site) {
+    return siteAccepted(frame, raster, placed, site, step, 0.5 * spot, disk, params.disksInside);
+  };
   std::vector<std::vector<LatticeSite>> rim;
   std::size_t rimSites = 0;
-  std::vector<std::uint8_t> rimFits;  // the acceptance map and placed shots with the rim's sites (when tried)
-  SpacingGrid rimPlaced(step);
   if (params.pattern == ShotPattern::Hex && params.rimChain) {
-    auto accept = [&](const LatticeSite& site) {
-      return siteAccepted(frame, raster, placed, site, step, 0.5 * spot, disk, params.disksInside);
-    };
     detail::RimChainParams rp;
     rp.step = step;
-    rimFits = prepared.fits;
-    rimPlaced = placed;
-    rim = detail::rimChain(frame, raster, rimFits, accept, rp);
-    for (const std::vector<LatticeSite>& chain : rim) {
-      for (const LatticeSite& site : chain) rimPlaced.insert(site.x);
-      rimSites += chain.size();
-    }
+    std::vector<std::uint8_t> fits = prepared.fits;
+    rim = detail::rimChain(frame, raster, fits, accept, rp);
+    for (const std::vector<LatticeSite>& chain : rim) rimSites += chain.size();
   }
-  auto layout = [&](std::span<const double> orientations, bool withRim) {
-    Oriented o;
-    o.lattice = searchLattice(prepared, withRim ? rimFits : prepared.fits, orientations, withRim ? rimPlaced : placed,
-                              disk, params, withRim ? params.rimExactPhases : params.exactPhases);
-    o.angle = o.lattice.angle;
+  // The lattice's rows (or the sites inside the rim's chain), the chain and the disks that still fit.
+  auto complete = [&](Oriented o, bool withRim) {
     RowJoiner rows(raster, o.lattice.rows, step);
     if (withRim) {
-      // A rim site next to the lattice joins its row; runs of sites away from it are rows of their own.
+      // A rim site next to the inner sites joins their row; runs of sites away from them are rows of their own.
       for (const std::vector<LatticeSite>& chain : rim) {
         std::vector<LatticeSite> run;
         for (const LatticeSite& site : chain) {
@@ -711,10 +701,24 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     rows.sortRows({std::cos(o.angle), std::sin(o.angle)});
     return o;
   };
-  Oriented chosen = layout(angles, false);
-  // The rim's chain with the lattice at the orientation that served best without it.
+  Oriented chosen;
+  chosen.lattice = searchLattice(prepared, angles, placed, disk, params,
+                                 params.pattern == ShotPattern::Hex ? params.hexExactPhases : params.exactPhases);
+  chosen.angle = chosen.lattice.angle;
+  chosen = complete(std::move(chosen), false);
+  // The rim's chain filled inwards, nearest the region's edge first, by disks that each touch two placed
+  // before them (rows across the orientation that served best without it).
   if (!rim.empty()) {
-    Oriented o = layout(std::span<const double>(&chosen.angle, 1), true);
+    std::vector<LatticeSite> seeds;
+    for (const std::vector<LatticeSite>& chain : rim) seeds.insert(seeds.end(), chain.begin(), chain.end());
+    Oriented o;
+    o.angle = chosen.angle;
+    o.lattice.angle = chosen.angle;
+    o.lattice.rows = detail::growFront(frame, raster, seeds, step, chosen.angle, accept,
+                                       [&](const LatticeSite& q) { return raster.edgeDistance(q.s, q.t); });
+    for (const std::vector<LatticeSite>& row : o.lattice.rows) o.lattice.accepted += row.size();
+    o.lattice.sites = o.lattice.accepted;
+    o = complete(std::move(o), true);
     if (o.total() > chosen.total()) chosen = std::move(o);
   }
   if (params.pattern == ShotPattern::Hex && params.relax) {

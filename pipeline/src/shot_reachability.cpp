@@ -18,6 +18,8 @@ constexpr double kClearWrist = 0.3, kClearElbow = 0.3, kClearShoulder = 0.05, kN
 // Consecutive shots of a row farther apart than this many spots, or whose normals differ by more than
 // this angle, are not a move along the row (the reachability check tilts no beam for it).
 constexpr double kRowGapSpots = 3.0, kRowTurn = 15.0 * std::numbers::pi / 180.0;
+// At most this many shots before one that cannot follow are turned with it.
+constexpr std::size_t kTurnBack = 4;
 
 struct Beam {
   ShotToolPose pose;
@@ -103,6 +105,39 @@ void assign(PlannedShot& shot, const Choice& c) {
   shot.unreachable.clear();
 }
 
+/// A shot reached on the current row, with its beams (the tilted ones once tried) and what was chosen.
+struct RowShot {
+  PlannedShot* shot = nullptr;
+  std::vector<Beam> beams;
+  Choice choice;
+  std::optional<Choice> before;  ///< the choice of the shot reached before it
+  bool inRow = false;            ///< its move from that shot is along the row
+};
+
+/// The last `back` shots of the row and `beams` (the next shot's) all tilted the same way, each the least
+/// tilt that way it can take with a move the arm can follow from the one before: the choices, or none.
+std::optional<std::vector<Choice>> turnedTogether(const RegionReach& reach, std::vector<RowShot>& row, std::size_t back,
+                                                  std::span<const Beam> beams) {
+  const std::size_t first = row.size() - back;
+  for (std::size_t k = first; k < row.size(); ++k) {
+    if (row[k].beams.size() == 1) reach.addTilted(*row[k].shot, row[k].beams);
+  }
+  for (int direction = 0; direction < kTiltDirections; ++direction) {
+    std::vector<Choice> chosen;
+    std::optional<Choice> from = row[first].before;
+    for (std::size_t k = first; k <= row.size(); ++k) {
+      const bool last = k == row.size();
+      auto c = reach.firstFollowed(last ? beams : std::span<const Beam>(row[k].beams).subspan(1), from,
+                                   last || row[k].inRow, direction);
+      if (!c) break;
+      chosen.push_back(*c);
+      from = c;
+    }
+    if (chosen.size() == back + 1) return chosen;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
@@ -112,6 +147,7 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
   std::optional<Choice> previous, beforePrevious;
   std::vector<Beam> previousBeams;
   bool previousInRow = false;  // the previous shot was on the row of the one before it
+  std::vector<RowShot> row;    // the shots reached on the current row, up to the previous one
   for (PlannedShot& shot : region.shots) {
     if (!shot.unreachable.empty()) continue;
     // The beam along the normal first; the tilted ones only if it will not do.
@@ -138,7 +174,26 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
         if (auto next = reach.firstFollowed(beams, other, true, previousBeams[k].direction)) {
           assign(*previousShot, *other);
           previous = other;
+          row.back().choice = *other;
           choice = next;
+        }
+      }
+    }
+    if (!choice && sameRow) {
+      // The last few shots of the row turned the same way with it (a row crossing the wrist's axis at a
+      // slant needs the turn to start some shots before).
+      for (std::size_t back = 2; back <= std::min<std::size_t>(kTurnBack, row.size()) && !choice; ++back) {
+        if (auto turned = turnedTogether(reach, row, back, beams)) {
+          for (std::size_t k = 0; k < back; ++k) {
+            RowShot& r = row[row.size() - back + k];
+            assign(*r.shot, (*turned)[k]);
+            r.choice = (*turned)[k];
+            if (k + 1 < back) row[row.size() - back + k + 1].before = r.choice;
+          }
+          previous = turned->at(back - 1);
+          beforePrevious = turned->at(back - 2);
+          previousBeams = row.back().beams;
+          choice = turned->back();
         }
       }
     }
@@ -160,6 +215,8 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
       continue;
     }
     assign(shot, *choice);
+    if (!sameRow) row.clear();
+    row.push_back({&shot, beams, *choice, previous, sameRow});
     beforePrevious = previous;
     previous = choice;
     previousShot = &shot;

@@ -10,6 +10,9 @@
 //    that lets this one, tilted the same way, be reached with a move the arm can follow (a row passing
 //    straight through the direction of the wrist's axis goes round it only if both shots beside it turn
 //    the same way);
+//  - where that fails too, the last two to four shots of the row are turned the same way with it, each by
+//    the least tilt that way that keeps the moves followed (a row crossing that direction at a slant has
+//    to start turning some shots before);
 //  - where that fails too, the first tilt that is reachable at all: the treatment hops to the shot;
 //  - and where none is reachable, the shot is marked unreachable with the reason.
 #include "pipeline/shot_plan.hpp"

@@ -1,8 +1,16 @@
 #include "surface_lattice.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <optional>
+#include <queue>
+#include <span>
+#include <utility>
+
+#include "site_bins.hpp"
 
 namespace skinlaser::detail {
 
@@ -91,9 +99,10 @@ Eigen::Vector2d direction(const LatticeSite& from, const LatticeSite& to) {
   return n > 1e-12 ? Eigen::Vector2d(d / n) : Eigen::Vector2d(1, 0);
 }
 
-/// The next row on the side `side` (+1: increasing t) of `row` (sorted by s, at least two sites).
+/// The next row of the square lattice on the side `side` (+1: increasing t) of `row` (sorted by s, at least
+/// two sites).
 std::vector<LatticeSite> nextRow(const Surface& surface, const std::vector<LatticeSite>& row, double step,
-                                 bool hexagonal, double side) {
+                                 double side) {
   std::vector<LatticeSite> parents;
   parents.reserve(row.size() + 2);
   const Eigen::Vector2d left = direction(row[1], row[0]), right = direction(row[row.size() - 2], row.back());
@@ -115,7 +124,7 @@ std::vector<LatticeSite> nextRow(const Surface& surface, const std::vector<Latti
     parents = std::move(mended);
   }
 
-  const double across = hexagonal ? step : std::sqrt(2.0) * step;
+  const double across = std::sqrt(2.0) * step;
   std::vector<LatticeSite> out;
   for (std::size_t j = 0; j + 1 < parents.size(); ++j) {
     const LatticeSite& p = parents[j];
@@ -123,16 +132,14 @@ std::vector<LatticeSite> nextRow(const Surface& surface, const std::vector<Latti
     if ((q.x - p.x).norm() > 1.99 * step) continue;  // no apex between parents this far apart
     const Eigen::Vector2d d = direction(p, q);
     const Eigen::Vector2d perp = side * Eigen::Vector2d(-d.y(), d.x());
-    const Eigen::Vector2d guess =
-        hexagonal ? Eigen::Vector2d(0.5 * (p.s + q.s), 0.5 * (p.t + q.t)) + (std::sqrt(3.0) / 2 * step) * perp
-                  : Eigen::Vector2d(p.s, p.t) + step * perp;
-    // Hexagonal: the apex over p and q; square: straight across from p (sqrt 2 steps from q).
+    const Eigen::Vector2d guess = Eigen::Vector2d(p.s, p.t) + step * perp;
+    // Straight across from p (sqrt 2 steps from q).
     auto site = surface.atDistances(p, step, q, across, guess.x(), guess.y());
     if (!site) continue;
     const Eigen::Vector2d v(site->s - p.s, site->t - p.t);
     if (side * (d.x() * v.y() - d.y() * v.x()) <= 0) continue;  // converged to the wrong side
     // The parent it stays one step from when it has to slide along the row.
-    const LatticeSite& anchor = hexagonal ? q : p;
+    const LatticeSite& anchor = p;
     if (!out.empty() && (site->x - out.back().x).norm() < step * kNearStep) {
       const LatticeSite& last = out.back();
       const Eigen::Vector2d g = Eigen::Vector2d(site->s, site->t) + 0.25 * step * direction(last, *site);
@@ -154,6 +161,89 @@ std::vector<LatticeSite> nextRow(const Surface& surface, const std::vector<Latti
   return kept;
 }
 
+/// A front grown from `seeds`: each candidate is a point one step from two sites placed before it (on either
+/// side of them, by Newton's method from their equilateral apex); the candidate with the least key is
+/// placed when it is still a step from every site, and adds the candidates over it and each site less than
+/// two steps from it. Each site carries a row number: the mean of its two sites' plus its offset across
+/// (`across`, in the parameters) in row pitches, so that on a plane the rows are the lattice's.
+std::vector<std::pair<LatticeSite, double>> frontSites(const Surface& surface, const RegionRaster& raster,
+                                                       std::span<const std::pair<LatticeSite, double>> seeds,
+                                                       double step, const Eigen::Vector2d& across,
+                                                       const std::function<bool(const LatticeSite&)>& accept,
+                                                       const std::function<double(const LatticeSite&)>& key) {
+  const double pitch = std::sqrt(3.0) / 2 * step;
+  std::vector<std::pair<LatticeSite, double>> placed;
+  SiteBins bins(raster, step);
+  auto clear = [&](const LatticeSite& q, double within) {
+    bool ok = true;
+    bins.forEachNear(q.s, q.t, within, [&](int k) {
+      ok = ok && (placed[static_cast<std::size_t>(k)].first.x - q.x).squaredNorm() >= within * within;
+    });
+    return ok;
+  };
+  struct Candidate {
+    double key;
+    LatticeSite site;
+    double row;
+    bool operator<(const Candidate& o) const { return key > o.key; }  // the least key on top
+  };
+  std::priority_queue<Candidate> queue;
+  // Half a step^2 per site bounds what the grid can hold: the front stops there whatever happens.
+  const std::size_t maxSites = static_cast<std::size_t>((raster.sEnd() - raster.sBegin()) *
+                                                        (raster.tEnd() - raster.tBegin()) / (0.5 * step * step)) +
+                               seeds.size() + 16;
+  auto place = [&](const LatticeSite& q, double row) {
+    std::vector<int> near;
+    bins.forEachNear(q.s, q.t, 1.99 * step, [&](int k) {
+      if ((placed[static_cast<std::size_t>(k)].first.x - q.x).norm() < 1.99 * step) near.push_back(k);
+    });
+    bins.insert(static_cast<int>(placed.size()), q.s, q.t);
+    placed.push_back({q, row});
+    for (const int k : near) {
+      const auto& [p, pRow] = placed[static_cast<std::size_t>(k)];
+      const Eigen::Vector2d d = direction(p, q), perp(-d.y(), d.x());
+      const Eigen::Vector2d mid(0.5 * (p.s + q.s), 0.5 * (p.t + q.t));
+      const double height = std::sqrt(std::max(0.0, step * step - 0.25 * (p.x - q.x).squaredNorm()));
+      for (const double side : {1.0, -1.0}) {
+        const Eigen::Vector2d guess = mid + side * height * perp;
+        // A guess on a site already placed would solve for that site again.
+        const LatticeSite g = surface.at(guess.x(), guess.y());
+        if (!surface.inGrid(g) || !clear(g, 0.5 * step)) continue;
+        auto site = surface.atDistances(p, step, q, step, guess.x(), guess.y());
+        if (!site || !surface.inGrid(*site)) continue;
+        const Eigen::Vector2d v(site->s - mid.x(), site->t - mid.y());
+        if (side * perp.dot(v) <= 0) continue;  // converged to the other side
+        if (!clear(*site, step * kNearStep) || !accept(*site)) continue;
+        const double off =
+            v.norm() > 0 ? v.normalized().dot(across) * (site->x - 0.5 * (p.x + q.x)).norm() / pitch : 0.0;
+        queue.push({key(*site), *site, 0.5 * (pRow + row) + off});
+      }
+    }
+  };
+  for (const auto& [site, row] : seeds) place(site, row);
+  while (!queue.empty() && placed.size() < maxSites) {
+    const Candidate c = queue.top();
+    queue.pop();
+    if (clear(c.site, step * kNearStep)) place(c.site, c.row);
+  }
+  return placed;
+}
+
+/// The sites grouped by their rows (rounded), rows in order across and each in order along `along`.
+std::vector<std::vector<LatticeSite>> rowsOf(std::span<const std::pair<LatticeSite, double>> sites,
+                                             const Eigen::Vector2d& along) {
+  std::map<long, std::vector<LatticeSite>> byRow;
+  for (const auto& [site, row] : sites) byRow[std::lround(row)].push_back(site);
+  std::vector<std::vector<LatticeSite>> rows;
+  for (auto& [index, row] : byRow) {
+    std::sort(row.begin(), row.end(), [&](const LatticeSite& a, const LatticeSite& b) {
+      return a.s * along.x() + a.t * along.y() < b.s * along.x() + b.t * along.y();
+    });
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::vector<std::vector<LatticeSite>> growLattice(const RegionFrame& frame, const RegionRaster& raster,
@@ -161,6 +251,19 @@ std::vector<std::vector<LatticeSite>> growLattice(const RegionFrame& frame, cons
   const Surface surface(frame, raster);
   const double step = params.step;
   const double dx = std::cos(params.angle), dy = std::sin(params.angle);
+  if (params.hexagonal) {
+    // Row 0's first two sites seed the front, which grows nearest the seed first (a disk on the surface).
+    const Eigen::Vector2d along(dx, dy), across(-dy, dx);
+    const LatticeSite seed = surface.at(params.phaseS, params.phaseT);
+    if (!surface.inGrid(seed)) return {};
+    std::vector<std::pair<LatticeSite, double>> seeds{{seed, 0.0}};
+    const LatticeSite second = surface.along(seed, dx, dy, step);
+    if (surface.inGrid(second)) seeds.push_back({second, 0.0});
+    const auto sites = frontSites(
+        surface, raster, seeds, step, across, [](const LatticeSite&) { return true; },
+        [&](const LatticeSite& q) { return (q.x - seed.x).squaredNorm(); });
+    return rowsOf(sites, along);
+  }
   std::vector<LatticeSite> row0;
   {
     std::vector<LatticeSite> leftward;
@@ -180,17 +283,33 @@ std::vector<std::vector<LatticeSite>> growLattice(const RegionFrame& frame, cons
       2;
   std::vector<std::vector<LatticeSite>> below, above;
   for (std::vector<LatticeSite> r = row0; r.size() >= 2 && below.size() < maxRows;) {
-    r = nextRow(surface, r, step, params.hexagonal, -1.0);
+    r = nextRow(surface, r, step, -1.0);
     if (!r.empty()) below.push_back(r);
   }
   for (std::vector<LatticeSite> r = row0; r.size() >= 2 && above.size() < maxRows;) {
-    r = nextRow(surface, r, step, params.hexagonal, 1.0);
+    r = nextRow(surface, r, step, 1.0);
     if (!r.empty()) above.push_back(r);
   }
   std::vector<std::vector<LatticeSite>> rows(below.rbegin(), below.rend());
   if (!row0.empty()) rows.push_back(row0);
   rows.insert(rows.end(), above.begin(), above.end());
   return rows;
+}
+
+std::vector<std::vector<LatticeSite>> growFront(const RegionFrame& frame, const RegionRaster& raster,
+                                                std::span<const LatticeSite> seeds, double step, double angle,
+                                                const std::function<bool(const LatticeSite&)>& accept,
+                                                const std::function<double(const LatticeSite&)>& key) {
+  const Surface surface(frame, raster);
+  const Eigen::Vector2d along(std::cos(angle), std::sin(angle)), across(-along.y(), along.x());
+  std::vector<std::pair<LatticeSite, double>> withRows;
+  for (const LatticeSite& q : seeds) withRows.push_back({q, 0.0});
+  auto sites = frontSites(surface, raster, withRows, step, across, accept, key);
+  sites.erase(sites.begin(), sites.begin() + static_cast<std::ptrdiff_t>(seeds.size()));
+  // Rows by the sites' position across (seeds along a rim have no rows to pass on).
+  const double pitch = std::sqrt(3.0) / 2 * step;
+  for (auto& [q, row] : sites) row = (q.s * across.x() + q.t * across.y()) / pitch;
+  return rowsOf(sites, along);
 }
 
 Eigen::Vector3d surfaceNormal(const RegionFrame& frame, const RegionRaster& raster, double s, double t) {

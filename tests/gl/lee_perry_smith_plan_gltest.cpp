@@ -113,8 +113,8 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
     // surface there turns sideways out of the arm's reach, gets no shot).
     EXPECT_EQ(h.unreachable, 0u) << h.name;
     EXPECT_LT(h.coverage.overlapFraction, 1e-4) << h.name;
-    // The hexagonal layout covers at least 1.12 times what the paper's does (measured 1.14 on the left jaw
-    // to 1.32 on the upper lip), except on this forehead: 1.095 (hex 79.8 %, s-path 72.9 %). The issue asks
+    // The hexagonal layout covers at least 1.12 times what the paper's does (measured 1.13 on the left jaw
+    // to 1.31 on the upper lip), except on this forehead: 1.106 (hex 80.5 %, s-path 72.9 %). The issue asks
     // 1.12 there too; the bound below holds what is reached.
     const double least = kFaceRegions[i] == FaceRegion::Forehead ? 1.08 : 1.12;
     EXPECT_GE(h.coverage.coveredFraction, least * s.coverage.coveredFraction) << h.name;
@@ -127,7 +127,7 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
             << square->coverage.coveredFraction << "\n";
   EXPECT_LT(hex->coverage.overlapFraction, 1e-4);
   EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
-  EXPECT_GE(hex->coverage.coveredFraction, 0.75);  // measured 0.760
+  EXPECT_GE(hex->coverage.coveredFraction, 0.75);  // measured 0.761
   // Every disk inside its region: no sampled point of another region or of untreated skin on it.
   EXPECT_EQ(test::shotsCoveringOtherSkin(points, segmented->labels, *hex, 0.5 * params.layout.spotDiameter), 0u);
 

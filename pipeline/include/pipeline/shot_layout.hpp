@@ -6,21 +6,20 @@
 //    pi/4 = 78.5 % on an infinite plane);
 //  - Hex: rows spot * sqrt(3) / 2 apart, every other row shifted by half a spot (hexagonal lattice,
 //    pi / (2 sqrt 3) = 90.7 % on an infinite plane).
-// The region is rasterised as a height field over its own plane; the lattice is grown on that surface row
-// by row with exact 3D distances between neighbours (so spacing holds along the surface, as the paper's
+// The region is rasterised as a height field over its own plane; the lattice is grown on that surface
+// (surface_lattice.hpp) with exact 3D distances between neighbours (so spacing holds along the surface, as the paper's
 // strip width d_s = spot / cos(o_x) does for one strip), and its phase (where row 0 and its first shot
 // lie) is searched for the most shots in the region. Partial rows at the edges are kept, every row is
 // visited. A lattice meets the outline at whatever phase it has, so the hexagonal layout is also tried with
-// a chain of disks along the rim (each touching the edge and its neighbour, rim_chain.hpp) and the lattice
-// filling the rest; the one holding more shots is kept. With disksInside (the default) a shot is kept only if its whole
-// disk lies on the region: no point that bounds the region lies within the spot's radius of it, and rim and inner
-// points of the disk, on the tangent plane, fall on region cells (where a Gaussian vote of the labelled points gives
-// the cell to the region: a smooth outline through the sampling that follows concave outlines and holes, see
-// region_raster.hpp). Each shot's normal is the
-// normalised mean normal of the region points within the averaging kernel (the paper's k_avg, widened
-// to the six nearest points on a sampling too sparse to put six under it); its
-// position is on the surface fitted to them. No two shots of the layout are closer than one spot along
-// the surface (a final check drops any that are).
+// a chain of disks along the rim (each touching the edge and its neighbour, rim_chain.hpp), filled inwards
+// by disks that each touch two before them; the one holding more shots is kept. With disksInside (the default) a shot
+// is kept only if its whole disk lies on the region: no point that bounds the region lies within the spot's radius of
+// it, and rim and inner points of the disk, on the tangent plane, fall on region cells (where a Gaussian vote of the
+// labelled points gives the cell to the region: a smooth outline through the sampling that follows concave outlines and
+// holes, see region_raster.hpp). Each shot's normal is the normalised mean normal of the region points within the
+// averaging kernel (the paper's k_avg, widened to the six nearest points on a sampling too sparse to put six under it);
+// its position is on the surface fitted to them. No two shots of the layout are closer than one spot along the surface
+// (a final check drops any that are).
 #include <Eigen/Core>
 #include <span>
 #include <string>
@@ -48,17 +47,18 @@ struct ShotLayoutParams {
   double spacingMargin = 0.002;
   int phaseSteps = 12;    ///< lattice phases ranked along and across the rows (phaseSteps^2, then finer)
   int refinedPhases = 8;  ///< the best coarse phases searched finer around (at a quarter of the step)
-  /// Of all those, at every orientation tried (the hexagonal layout tries four), the best ranked grown
-  /// exactly; the one holding most shots wins.
+  /// Of all those, at every orientation tried, the best ranked grown exactly; the one holding most shots
+  /// wins. Square lattice (the paper's layout, one orientation):
   int exactPhases = 32;
-  /// The same for the lattice that fills what the rim's chain leaves (at the orientation that served best
-  /// without it).
-  int rimExactPhases = 8;
+  /// The same for the hexagonal lattice (four orientations, each grown as a front, which costs more per
+  /// lattice; 12 held as many shots as 32 on both test heads).
+  int hexExactPhases = 12;
   /// Then add a disk wherever one still fits (along ragged edges, at the lattice's defects on curved skin),
   /// nearest the region's edge first; it joins the nearest row.
   bool fillGaps = true;
   /// Hexagonal layout: also try a chain of disks that each touch the region's edge and their neighbour,
-  /// the lattice filling the rest, and keep it where it holds more shots.
+  /// filled from there inwards by disks that each touch two placed before them, and keep it where it holds
+  /// more shots (narrow or ragged regions: the upper lip, the nose).
   bool rimChain = true;
   /// Hexagonal layout: then add a disk where a hole is nearly a spot wide, the shots around it giving way
   /// (each moves by at most a fraction of a spot; shot_relaxation.hpp).
