@@ -1,6 +1,6 @@
 // Shot layouts: the paper's flat 47 x 47 mm patch with a 4 mm spot (s-path 121 shots / 68.8 %, hex 143 /
-// 81.3 %, no overlap), S order, a curved patch, a concave region, a narrow band (the rim chain, shots
-// giving way around holes) and bad inputs.
+// 81.3 %, no overlap), S order, a curved patch, a sphere (close-packed), a concave region, a narrow band (the rim
+// chain, shots giving way around holes) and bad inputs.
 #include "pipeline/shot_layout.hpp"
 
 #include <gtest/gtest.h>
@@ -87,7 +87,7 @@ TEST(ShotLayout, PapersPatchHexGives143ShotsAnd81PercentInSOrder) {
 
 TEST(ShotLayout, CurvedPatchKeepsSurfaceSpacingWithoutOverlap) {
   // A cheek-like cylinder patch, radius 30 mm, 60 degrees of arc by 40 mm.
-  const double R = 0.03;
+  const double R = 0.05;
   std::vector<SurfacePoint> region;
   for (double a = -std::numbers::pi / 6; a <= std::numbers::pi / 6; a += 0.00025 / R) {
     for (double y = 0; y <= 0.04; y += 0.00025) {
@@ -168,9 +168,9 @@ std::vector<SurfacePoint> randomCap(double R) {
 }  // namespace
 
 TEST(ShotLayout, RandomlySampledCapsHexBeatsSPathWithoutOverlap) {
-  // Flat: 174 hexagonal disks (76 %) fit the 30 mm disk (centres within 28 mm: about 177 on the ideal
+  // Flat: 174 hexagonal disks (77 %) fit the 30 mm disk (centres within 28 mm: about 177 on the ideal
   // lattice), the square lattice 151 (66 %); on a sphere of radius 70 mm (a cheek) the hexagonal lattice
-  // loses a few to the curvature (161, 71 %; square 143).
+  // loses a few to the curvature (171, 77 %; square 149, 66 %).
   for (const double R : {0.0, 0.07}) {
     const std::vector<SurfacePoint> cap = randomCap(R);
     ShotLayoutParams sp;
@@ -186,8 +186,8 @@ TEST(ShotLayout, RandomlySampledCapsHexBeatsSPathWithoutOverlap) {
         << "area estimate";
     std::cout << "cap R " << R << ": s-path " << square->shots.size() << " Phi " << cs->coveredFraction << ", hex "
               << hex->shots.size() << " Phi " << ch->coveredFraction << "\n";
-    EXPECT_GT(ch->coveredFraction, R == 0 ? 0.74 : 0.70) << R;
-    EXPECT_GT(ch->coveredFraction, (R == 0 ? 1.1 : 1.05) * cs->coveredFraction) << R;
+    EXPECT_GT(ch->coveredFraction, R == 0 ? 0.75 : 0.74) << R;
+    EXPECT_GT(ch->coveredFraction, 1.1 * cs->coveredFraction) << R;
     EXPECT_LT(ch->overlapFraction, 1e-4) << R;
     EXPECT_LT(cs->overlapFraction, 1e-4) << R;
     for (const LayoutShot& s : hex->shots) {  // every disk inside the cap (geodesic distance from the pole)
@@ -196,6 +196,28 @@ TEST(ShotLayout, RandomlySampledCapsHexBeatsSPathWithoutOverlap) {
       EXPECT_LE(rho, 0.028 + 3e-4) << s.position.transpose();
     }
   }
+}
+
+TEST(ShotLayout, OnASphereTheHexagonalLatticeStaysCloselyPacked) {
+  // The lattice grown as a front takes up the sphere's curvature site by site: two spots and more from the
+  // cap's edge most shots have six neighbours about a spot away, as on a plane (measured 68 of 87; with
+  // rows grown one from the other, which carry the mismatch on to their ends, 43 of 84).
+  const double R = 0.05;
+  const std::vector<SurfacePoint> cap = randomCap(R);
+  auto hex = layoutShots(cap, {}, {});
+  ASSERT_TRUE(hex);
+  std::size_t inner = 0, sixfold = 0;
+  for (const LayoutShot& s : hex->shots) {
+    if (R * std::acos(std::clamp(s.position.normalized().z(), -1.0, 1.0)) > 0.028 - 0.008) continue;
+    ++inner;
+    std::size_t near = 0;
+    for (const LayoutShot& o : hex->shots) near += &o != &s && (o.position - s.position).norm() < 1.1 * 0.004;
+    sixfold += near == 6;
+  }
+  std::cout << "sphere R " << R << ": " << hex->shots.size() << " shots, " << sixfold << " of " << inner
+            << " inner ones with six neighbours\n";
+  EXPECT_GT(inner, 60u);
+  EXPECT_GE(static_cast<double>(sixfold), 0.7 * static_cast<double>(inner));
 }
 
 TEST(ShotLayout, ARandomlySampledSquareAmidOtherSkinHoldsTheRegularLattice) {
