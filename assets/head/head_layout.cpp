@@ -5,10 +5,10 @@
 namespace skinlaser::assets {
 
 int mirrorLandmark(int i) {
-  if (i <= 16) return 16 - i;                       // jaw
-  if (i <= 26) return 43 - i;                       // brows 17..21 <-> 26..22
-  if (i <= 30) return i;                            // nose bridge
-  if (i <= 35) return 66 - i;                       // nostrils 31..35
+  if (i <= 16) return 16 - i;  // jaw
+  if (i <= 26) return 43 - i;  // brows 17..21 <-> 26..22
+  if (i <= 30) return i;       // nose bridge
+  if (i <= 35) return 66 - i;  // nostrils 31..35
   static const int eyes[12] = {45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40};
   if (i <= 47) return eyes[i - 36];
   static const int mouth[20] = {54, 53, 52, 51, 50, 49, 48, 59, 58, 57, 56, 55, 64, 63, 62, 61, 60, 67, 66, 65};

@@ -24,8 +24,12 @@ double outermostCrossing(const HeadShape& shape, const Eigen::Vector3d& c, const
 }
 }  // namespace
 
-double RadialGrid::longitude(int c) const { return -M_PI + 2.0 * M_PI * c / columns; }
-double RadialGrid::latitude(int r) const { return M_PI / 2 - M_PI * (r + 1) / (rows + 1); }
+double RadialGrid::longitude(int c) const {
+  return -M_PI + 2.0 * M_PI * c / columns;
+}
+double RadialGrid::latitude(int r) const {
+  return M_PI / 2 - M_PI * (r + 1) / (rows + 1);
+}
 
 Eigen::Vector3d directionOf(double lon, double lat) {
   return {std::sin(lon) * std::cos(lat), std::sin(lat), std::cos(lon) * std::cos(lat)};

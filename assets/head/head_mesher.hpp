@@ -11,10 +11,10 @@
 namespace skinlaser::assets {
 
 struct RadialGrid {
-  int columns = 0;            ///< longitude samples, the seam column repeated (columns + 1 stored)
-  int rows = 0;               ///< latitude samples between the poles
+  int columns = 0;  ///< longitude samples, the seam column repeated (columns + 1 stored)
+  int rows = 0;     ///< latitude samples between the poles
   Eigen::Vector3d center;
-  std::vector<double> radius; ///< (columns + 1) * rows, row-major
+  std::vector<double> radius;  ///< (columns + 1) * rows, row-major
   double topRadius = 0, bottomRadius = 0;
 
   double at(int c, int r) const { return radius[std::size_t(r) * (columns + 1) + c]; }

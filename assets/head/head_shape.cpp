@@ -11,7 +11,9 @@ double smin(double a, double b, double k) {
   const double h = std::max(k - std::abs(a - b), 0.0) / k;
   return std::min(a, b) - h * h * k * 0.25;
 }
-double smax(double a, double b, double k) { return -smin(-a, -b, k); }
+double smax(double a, double b, double k) {
+  return -smin(-a, -b, k);
+}
 
 /// Approximate signed distance to a super-ellipsoid with exponent q.
 double superEllipsoid(const Eigen::Vector3d& d, const Eigen::Vector3d& r, double q) {
@@ -25,7 +27,9 @@ double superEllipse(double dx, double dz, double rx, double rz, double q) {
   return (std::pow(s, 1.0 / q) - 1.0) * std::min(rx, rz);
 }
 
-double gauss(double d2, double sigma) { return std::exp(-d2 / (2.0 * sigma * sigma)); }
+double gauss(double d2, double sigma) {
+  return std::exp(-d2 / (2.0 * sigma * sigma));
+}
 
 double smoothstep(double e0, double e1, double x) {
   const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
@@ -90,7 +94,8 @@ double HeadShape::base(const Eigen::Vector3d& p) const {
   // Ears.
   double ears = 1e9;
   for (double side : {-1.0, 1.0}) {
-    ears = std::min(ears, superEllipsoid(p - Eigen::Vector3d(side * 0.070, -0.012, -0.088), {0.011, 0.030, 0.017}, 2.0));
+    ears =
+        std::min(ears, superEllipsoid(p - Eigen::Vector3d(side * 0.070, -0.012, -0.088), {0.011, 0.030, 0.017}, 2.0));
   }
 
   double f = smin(cranium, jaw, 0.025);

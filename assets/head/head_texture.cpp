@@ -8,7 +8,9 @@ namespace skinlaser::assets {
 
 namespace {
 
-double tpsKernel(double r2) { return r2 > 1e-20 ? r2 * std::log(r2) : 0.0; }
+double tpsKernel(double r2) {
+  return r2 > 1e-20 ? r2 * std::log(r2) : 0.0;
+}
 
 double smoothstep(double e0, double e1, double x) {
   const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
@@ -146,9 +148,10 @@ Image8 bakeHeadTexture(const HeadShape& shape, const RadialGrid& grid, const Ima
         faceW = 1.0 - smoothstep(-params.feather, 0.0, d);
         if (faceW > 0) {
           const double e = 1e-4;
-          const Eigen::Vector3d g((shape.value(p + Eigen::Vector3d(e, 0, 0)) - shape.value(p - Eigen::Vector3d(e, 0, 0))),
-                                  (shape.value(p + Eigen::Vector3d(0, e, 0)) - shape.value(p - Eigen::Vector3d(0, e, 0))),
-                                  (shape.value(p + Eigen::Vector3d(0, 0, e)) - shape.value(p - Eigen::Vector3d(0, 0, e))));
+          const Eigen::Vector3d g(
+              (shape.value(p + Eigen::Vector3d(e, 0, 0)) - shape.value(p - Eigen::Vector3d(e, 0, 0))),
+              (shape.value(p + Eigen::Vector3d(0, e, 0)) - shape.value(p - Eigen::Vector3d(0, e, 0))),
+              (shape.value(p + Eigen::Vector3d(0, 0, e)) - shape.value(p - Eigen::Vector3d(0, 0, e))));
           faceW *= smoothstep(0.05, 0.3, g.normalized().z());
         }
       }

@@ -15,7 +15,11 @@ std::string assetDir() {
   return SKINLASER_BUILD_ASSET_DIR;
 }
 
-std::string builtinHeadPath() { return assetDir() + "/builtin_head.glb"; }
-std::string builtinHeadLandmarksPath() { return assetDir() + "/builtin_head_landmarks.json"; }
+std::string builtinHeadPath() {
+  return assetDir() + "/builtin_head.glb";
+}
+std::string builtinHeadLandmarksPath() {
+  return assetDir() + "/builtin_head_landmarks.json";
+}
 
 }  // namespace skinlaser

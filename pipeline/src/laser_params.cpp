@@ -5,9 +5,15 @@
 
 namespace skinlaser {
 
-double LaserParams::spotArea() const { return M_PI * spotDiameter * spotDiameter / 4.0; }
-double LaserParams::fluence() const { return pulseEnergy / spotArea(); }
-double LaserParams::fluenceJPerCm2() const { return fluence() * 1e-4; }
+double LaserParams::spotArea() const {
+  return M_PI * spotDiameter * spotDiameter / 4.0;
+}
+double LaserParams::fluence() const {
+  return pulseEnergy / spotArea();
+}
+double LaserParams::fluenceJPerCm2() const {
+  return fluence() * 1e-4;
+}
 
 namespace {
 Expected<LaserParams> rangeError(const char* name, double value, double lo, double hi, const char* unit, double scale) {
@@ -20,7 +26,9 @@ Expected<LaserParams> rangeError(const char* name, double value, double lo, doub
   }
   return makeError(ErrorCode::InvalidArgument, os.str());
 }
-bool within(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+bool within(double v, double lo, double hi) {
+  return std::isfinite(v) && v >= lo && v <= hi;
+}
 }  // namespace
 
 Expected<LaserParams> validate(const LaserParams& p, const LaserLimits& l) {

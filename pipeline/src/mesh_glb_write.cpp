@@ -70,8 +70,8 @@ Expected<void> writeGlb(const std::string& path, const TriangleMesh& mesh) {
       for (int ch = 0; ch < 3; ++ch) colors.push_back(c[ch] / 255.0f);
     addVec(colors.data(), 3, "VEC3", "COLOR_0", false);
   }
-  const int indexView = bin.add(mesh.triangles.data(), mesh.triangles.size() * 3 * sizeof(std::uint32_t),
-                                kElementArrayBuffer);
+  const int indexView =
+      bin.add(mesh.triangles.data(), mesh.triangles.size() * 3 * sizeof(std::uint32_t), kElementArrayBuffer);
   accessors.push_back({{"bufferView", indexView},
                        {"componentType", kUnsignedInt},
                        {"count", mesh.triangles.size() * 3},

@@ -1,7 +1,8 @@
 // Mesh import through assimp: the only translation unit that includes assimp headers.
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
 #include <cstring>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>

@@ -24,7 +24,8 @@ Expected<Cloud> sampleMesh(const TriangleMesh& mesh, const MeshSamplingParams& p
   }
   if (!(total > 0)) return makeError(ErrorCode::Degenerate, "mesh has zero surface area");
   const double expected = total * params.density;
-  if (expected > 5.0e7) return makeError(ErrorCode::InvalidArgument, "mesh sampling would produce over 50 million points");
+  if (expected > 5.0e7)
+    return makeError(ErrorCode::InvalidArgument, "mesh sampling would produce over 50 million points");
   const auto count = static_cast<std::size_t>(std::llround(expected));
 
   std::mt19937_64 rng(params.seed);
@@ -40,19 +41,18 @@ Expected<Cloud> sampleMesh(const TriangleMesh& mesh, const MeshSamplingParams& p
   const bool colored = mesh.hasColors();
   for (std::size_t k = 0; k < count; ++k) {
     const double r = uni(rng) * total;
-    const std::size_t ti =
-        std::min<std::size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin(),
-                              mesh.triangles.size() - 1);
+    const std::size_t ti = std::min<std::size_t>(
+        std::lower_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin(), mesh.triangles.size() - 1);
     const auto& t = mesh.triangles[ti];
     double s1 = std::sqrt(uni(rng)), s2 = uni(rng);
     const float w0 = static_cast<float>(1.0 - s1), w1 = static_cast<float>(s1 * (1.0 - s2)),
                 w2 = static_cast<float>(s1 * s2);
     SurfacePoint& p = cloud.points[k];
     p.x = w0 * mesh.vertices[t[0]] + w1 * mesh.vertices[t[1]] + w2 * mesh.vertices[t[2]];
-    Eigen::Vector3f n = smooth ? Eigen::Vector3f(w0 * mesh.normals[t[0]] + w1 * mesh.normals[t[1]] +
-                                                 w2 * mesh.normals[t[2]])
-                               : Eigen::Vector3f((mesh.vertices[t[1]] - mesh.vertices[t[0]])
-                                                     .cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]));
+    Eigen::Vector3f n =
+        smooth ? Eigen::Vector3f(w0 * mesh.normals[t[0]] + w1 * mesh.normals[t[1]] + w2 * mesh.normals[t[2]])
+               : Eigen::Vector3f(
+                     (mesh.vertices[t[1]] - mesh.vertices[t[0]]).cross(mesh.vertices[t[2]] - mesh.vertices[t[0]]));
     const float len = n.norm();
     p.n = len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::Zero();
     if (textured) {

@@ -52,6 +52,8 @@ UrPose toUrPose(const Pose& T) {
   return UrPose{{t.x(), t.y(), t.z(), r.x(), r.y(), r.z()}};
 }
 
-Pose fromUrPose(const UrPose& p) { return makePose(matrixFromRotationVector(p.rotationVector()), p.position()); }
+Pose fromUrPose(const UrPose& p) {
+  return makePose(matrixFromRotationVector(p.rotationVector()), p.position());
+}
 
 }  // namespace skinlaser

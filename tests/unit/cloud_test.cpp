@@ -1,8 +1,8 @@
+#include "pipeline/cloud.hpp"
+
 #include <gtest/gtest.h>
 
 #include <limits>
-
-#include "pipeline/cloud.hpp"
 
 using namespace skinlaser;
 

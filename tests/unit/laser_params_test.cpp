@@ -1,9 +1,9 @@
+#include "pipeline/laser_params.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
-
-#include "pipeline/laser_params.hpp"
 
 using namespace skinlaser;
 
@@ -28,8 +28,9 @@ TEST(LaserParams, RejectsEachBadValueWithItsName) {
     LaserParams p;
     const char* word;
   } cases[] = {
-      {{nan, 0.6, 10}, "spot diameter"}, {{-0.004, 0.6, 10}, "spot diameter"}, {{0.02, 0.6, 10}, "spot diameter"},
-      {{0.004, inf, 10}, "pulse energy"}, {{0.004, -1, 10}, "pulse energy"},   {{0.004, 0.6, 0.5}, "repetition rate"},
+      {{nan, 0.6, 10}, "spot diameter"},     {{-0.004, 0.6, 10}, "spot diameter"},
+      {{0.02, 0.6, 10}, "spot diameter"},    {{0.004, inf, 10}, "pulse energy"},
+      {{0.004, -1, 10}, "pulse energy"},     {{0.004, 0.6, 0.5}, "repetition rate"},
       {{0.004, 0.6, 11}, "repetition rate"}, {{0.004, 0.6, nan}, "repetition rate"},
       {{0.002, 1.5, 5}, "fluence"},  // 47.7 J/cm2
   };

@@ -1,9 +1,9 @@
+#include "pipeline/mesh.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include "pipeline/mesh.hpp"
 
 using namespace skinlaser;
 

@@ -1,8 +1,8 @@
+#include "pipeline/ur_pose.hpp"
+
 #include <gtest/gtest.h>
 
 #include <random>
-
-#include "pipeline/ur_pose.hpp"
 
 using namespace skinlaser;
 
@@ -55,8 +55,9 @@ TEST(UrPose, NearZeroAngles) {
 
 TEST(UrPose, NearPiAngles) {
   for (double eps : {0.0, 1e-12, 1e-9, 1e-6, 1e-4, 5e-4, 2e-3}) {
-    for (const Eigen::Vector3d& a : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, 1),
-                                     Eigen::Vector3d(1, 1, 1).normalized(), Eigen::Vector3d(-0.3, 0.9, 0.1).normalized()}) {
+    for (const Eigen::Vector3d& a :
+         {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, 0, 1),
+          Eigen::Vector3d(1, 1, 1).normalized(), Eigen::Vector3d(-0.3, 0.9, 0.1).normalized()}) {
       const double theta = M_PI - eps;
       const Eigen::Matrix3d R = Eigen::AngleAxisd(theta, a).toRotationMatrix();
       const Eigen::Vector3d r = rotationVectorFromMatrix(R);

@@ -19,13 +19,9 @@ struct CameraIntrinsics {
     return k;
   }
   /// Projects a point in the camera frame; z must be > 0.
-  Eigen::Vector2d project(const Eigen::Vector3d& p) const {
-    return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
-  }
+  Eigen::Vector2d project(const Eigen::Vector3d& p) const { return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy}; }
   /// Back-projects pixel (u, v) at depth z (metres along the optical axis).
-  Eigen::Vector3d backProject(double u, double v, double z) const {
-    return {(u - cx) / fx * z, (v - cy) / fy * z, z};
-  }
+  Eigen::Vector3d backProject(double u, double v, double z) const { return {(u - cx) / fx * z, (v - cy) / fy * z, z}; }
   bool valid() const { return width > 0 && height > 0 && fx > 0 && fy > 0; }
 };
 

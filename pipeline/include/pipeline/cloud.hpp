@@ -34,7 +34,9 @@ struct Cloud {
 };
 
 /// True when x is finite in all three coordinates.
-inline bool isFinite(const Eigen::Vector3f& v) { return v.allFinite(); }
+inline bool isFinite(const Eigen::Vector3f& v) {
+  return v.allFinite();
+}
 
 /// Number of points with a finite position.
 std::size_t countFinite(const Cloud& cloud);

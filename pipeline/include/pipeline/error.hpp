@@ -9,15 +9,15 @@ namespace skinlaser {
 enum class ErrorCode {
   InvalidArgument,  ///< a parameter is out of range, NaN, or inconsistent
   FileNotFound,
-  FileCorrupt,      ///< the file exists but its content is malformed, truncated or empty
-  Io,               ///< reading or writing failed at the OS level
-  NotFound,         ///< e.g. no face in the image
-  Unreachable,      ///< a pose the robot cannot reach
-  Degenerate,       ///< geometry too small or ill-conditioned to compute with
+  FileCorrupt,  ///< the file exists but its content is malformed, truncated or empty
+  Io,           ///< reading or writing failed at the OS level
+  NotFound,     ///< e.g. no face in the image
+  Unreachable,  ///< a pose the robot cannot reach
+  Degenerate,   ///< geometry too small or ill-conditioned to compute with
   Unsupported,
-  Timeout,          ///< a device did not answer or reach a state in time
-  DeviceFault,      ///< a device refused a command or reports a fault (e.g. a protective stop)
-  Cancelled,        ///< the operator cancelled the task
+  Timeout,      ///< a device did not answer or reach a state in time
+  DeviceFault,  ///< a device refused a command or reports a fault (e.g. a protective stop)
+  Cancelled,    ///< the operator cancelled the task
 };
 
 struct Error {

@@ -22,8 +22,8 @@ inline constexpr const char* kDefaultLandmarkModel = "/usr/share/dlib/shape_pred
 
 struct FaceLandmarkerParams {
   std::string modelPath = kDefaultLandmarkModel;
-  int upsample = 1;               ///< image pyramid-up steps before detection (finds smaller faces)
-  double adjustThreshold = 0.0;   ///< detector score threshold offset (dlib's adjust_threshold)
+  int upsample = 1;              ///< image pyramid-up steps before detection (finds smaller faces)
+  double adjustThreshold = 0.0;  ///< detector score threshold offset (dlib's adjust_threshold)
 };
 
 struct FaceBox {

@@ -11,9 +11,9 @@ struct LaserParams {
   double pulseEnergy = 0.6;      ///< joules
   double repetitionRate = 10.0;  ///< hertz
 
-  double spotArea() const;       ///< m^2, pi d^2 / 4
-  double fluence() const;        ///< J/m^2
-  double fluenceJPerCm2() const; ///< J/cm^2 (what the UI shows)
+  double spotArea() const;        ///< m^2, pi d^2 / 4
+  double fluence() const;         ///< J/m^2
+  double fluenceJPerCm2() const;  ///< J/cm^2 (what the UI shows)
   /// Largest tool speed that keeps one spot between pulses (paper: |pi_dot_max| = d_l * tau_l), m/s.
   double maxToolSpeed() const { return spotDiameter * repetitionRate; }
 };

@@ -18,7 +18,7 @@ struct TriangleMesh {
   std::vector<Eigen::Vector2f> uvs;      ///< per vertex, glTF convention (v = 0 at the image top row)
   std::vector<Rgb> colors;               ///< per vertex, empty if none
   std::vector<std::array<std::uint32_t, 3>> triangles;
-  Image8 texture;                        ///< diffuse/base-colour texture (RGB), empty if none
+  Image8 texture;  ///< diffuse/base-colour texture (RGB), empty if none
 
   bool hasNormals() const { return !normals.empty() && normals.size() == vertices.size(); }
   bool hasUvs() const { return !uvs.empty() && uvs.size() == vertices.size(); }
@@ -51,8 +51,8 @@ void transformMesh(TriangleMesh& mesh, double scale, const Eigen::Matrix3d& R, c
 Rgb sampleTexture(const Image8& texture, const Eigen::Vector2f& uv);
 
 struct MeshSamplingParams {
-  double density = 4.0e6;    ///< points per square metre of surface (4e6 = one per 0.5 mm x 0.5 mm)
-  std::uint32_t seed = 1;    ///< deterministic sampling
+  double density = 4.0e6;  ///< points per square metre of surface (4e6 = one per 0.5 mm x 0.5 mm)
+  std::uint32_t seed = 1;  ///< deterministic sampling
 };
 
 /// Samples points uniformly over the surface (area-weighted triangles, uniform barycentrics) with
