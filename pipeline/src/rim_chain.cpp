@@ -60,29 +60,8 @@ std::vector<LatticeSite> walk(const RegionFrame& frame, const RegionRaster& rast
 
 }  // namespace
 
-void clearAround(const RegionFrame& frame, const RegionRaster& raster, std::vector<std::uint8_t>& fits,
-                 const Eigen::Vector3d& x, double step) {
-  const Eigen::Vector3d l = frame.toLocal(x);
-  if (l.x() < raster.sBegin() - step || l.x() > raster.sEnd() + step || l.y() < raster.tBegin() - step ||
-      l.y() > raster.tEnd() + step) {
-    return;
-  }
-  const int reach = static_cast<int>(std::ceil(step / raster.cell())) + 1;
-  const int c0 = static_cast<int>(std::floor((l.x() - raster.sBegin()) / raster.cell()));
-  const int r0 = static_cast<int>(std::floor((l.y() - raster.tBegin()) / raster.cell()));
-  for (int rr = std::max(0, r0 - reach); rr <= std::min(raster.rows() - 1, r0 + reach); ++rr) {
-    for (int cc = std::max(0, c0 - reach); cc <= std::min(raster.cols() - 1, c0 + reach); ++cc) {
-      const std::size_t k =
-          static_cast<std::size_t>(rr) * static_cast<std::size_t>(raster.cols()) + static_cast<std::size_t>(cc);
-      if (!fits[k]) continue;
-      const double s = raster.cellS(k), t = raster.cellT(k);
-      if ((frame.toWorld(s, t, raster.height(s, t)) - x).squaredNorm() < step * step) fits[k] = 0;
-    }
-  }
-}
-
 std::vector<std::vector<LatticeSite>> rimChain(const RegionFrame& frame, const RegionRaster& raster,
-                                               std::vector<std::uint8_t>& fits,
+                                               const std::vector<std::uint8_t>& fits,
                                                const std::function<bool(const LatticeSite&)>& accept,
                                                const RimChainParams& params) {
   std::vector<std::vector<LatticeSite>> chains;
@@ -90,10 +69,7 @@ std::vector<std::vector<LatticeSite>> rimChain(const RegionFrame& frame, const R
   const double step = params.step;
   SpacingGrid kept(step);
   auto keep = [&](std::vector<LatticeSite> chain) {
-    for (const LatticeSite& s : chain) {
-      clearAround(frame, raster, fits, s.x, step);
-      kept.insert(s.x);
-    }
+    for (const LatticeSite& s : chain) kept.insert(s.x);
     chains.push_back(std::move(chain));
   };
   cv::Mat mask(raster.rows(), raster.cols(), CV_8U);

@@ -25,15 +25,10 @@ struct RimChainParams {
 
 /// `fits`: per raster cell, a disk centred on the surface over it would be accepted. `accept`: the full
 /// test for a site between cells (its disk on the region, clear of shots already placed). Returns the
-/// chains, one per contour in order along it; `fits` is updated: cells within one step of a returned site
-/// are cleared.
+/// chains, one per contour in order along it.
 std::vector<std::vector<LatticeSite>> rimChain(const RegionFrame& frame, const RegionRaster& raster,
-                                               std::vector<std::uint8_t>& fits,
+                                               const std::vector<std::uint8_t>& fits,
                                                const std::function<bool(const LatticeSite&)>& accept,
                                                const RimChainParams& params);
-
-/// Clears the cells of `fits` whose surface point lies within `step` (3D) of x.
-void clearAround(const RegionFrame& frame, const RegionRaster& raster, std::vector<std::uint8_t>& fits,
-                 const Eigen::Vector3d& x, double step);
 
 }  // namespace skinlaser::detail

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -187,6 +188,28 @@ bool diskAccepted(const RegionFrame& frame, const RegionRaster& raster, const La
   return diskOnRegion(frame, raster, site.x, detail::surfaceNormal(frame, raster, site.s, site.t), r, disk);
 }
 
+/// Clears the cells of `fits` whose surface point lies within `step` (3D) of x.
+void clearAround(const RegionFrame& frame, const RegionRaster& raster, std::vector<std::uint8_t>& fits,
+                 const Eigen::Vector3d& x, double step) {
+  const Eigen::Vector3d l = frame.toLocal(x);
+  if (l.x() < raster.sBegin() - step || l.x() > raster.sEnd() + step || l.y() < raster.tBegin() - step ||
+      l.y() > raster.tEnd() + step) {
+    return;
+  }
+  const int reach = static_cast<int>(std::ceil(step / raster.cell())) + 1;
+  const int c0 = static_cast<int>(std::floor((l.x() - raster.sBegin()) / raster.cell()));
+  const int r0 = static_cast<int>(std::floor((l.y() - raster.tBegin()) / raster.cell()));
+  for (int rr = std::max(0, r0 - reach); rr <= std::min(raster.rows() - 1, r0 + reach); ++rr) {
+    for (int cc = std::max(0, c0 - reach); cc <= std::min(raster.cols() - 1, c0 + reach); ++cc) {
+      const std::size_t k =
+          static_cast<std::size_t>(rr) * static_cast<std::size_t>(raster.cols()) + static_cast<std::size_t>(cc);
+      if (!fits[k]) continue;
+      const double s = raster.cellS(k), t = raster.cellT(k);
+      if ((frame.toWorld(s, t, raster.height(s, t)) - x).squaredNorm() < step * step) fits[k] = 0;
+    }
+  }
+}
+
 /// Per raster cell: a shot at the surface point over the cell's centre would be accepted (its disk lies on
 /// the region, or with disksInside off its centre does, and it keeps one step from every placed shot).
 std::vector<std::uint8_t> acceptanceMap(const RegionFrame& frame, const RegionRaster& raster,
@@ -200,13 +223,8 @@ std::vector<std::uint8_t> acceptanceMap(const RegionFrame& frame, const RegionRa
     const double s = raster.cellS(k), t = raster.cellT(k);
     ok[k] = diskAccepted(frame, raster, {s, t, frame.toWorld(s, t, raster.height(s, t))}, r, disk, disksInside);
   }
-  for (const LayoutShot& p : placed) detail::clearAround(frame, raster, ok, p.position, step);
+  for (const LayoutShot& p : placed) clearAround(frame, raster, ok, p.position, step);
   return ok;
-}
-
-bool siteAccepted(const RegionFrame& frame, const RegionRaster& raster, const SpacingGrid& placed,
-                  const LatticeSite& site, double step, double r, const DiskPattern& disk, bool disksInside) {
-  return !placed.anyWithin(site.x, step) && diskAccepted(frame, raster, site, r, disk, disksInside);
 }
 
 /// The shots placed before that lie near the region, binned on its plane: the spacing test of the
@@ -226,9 +244,7 @@ class PlacedNearby {
     }
   }
   bool anyWithin(const LatticeSite& q, double d) const {
-    bool hit = false;
-    m_bins.forEachNear(q.s, q.t, d, [&](int k) { hit = hit || (m_x[k] - q.x).squaredNorm() < d * d; });
-    return hit;
+    return m_bins.anyNear(q.s, q.t, d, [&](int k) { return (m_x[k] - q.x).squaredNorm() < d * d; });
   }
 
  private:
@@ -277,11 +293,7 @@ class RowJoiner {
   /// Puts every row but those appended in order along the rows.
   void sortRows(const Eigen::Vector2d& along) {
     for (std::size_t k = 0; k < m_rows.size(); ++k) {
-      if (std::find(m_ordered.begin(), m_ordered.end(), k) != m_ordered.end()) continue;
-      std::vector<LatticeSite>& row = m_rows[k];
-      std::stable_sort(row.begin(), row.end(), [&](const LatticeSite& a, const LatticeSite& b) {
-        return a.s * along.x() + a.t * along.y() < b.s * along.x() + b.t * along.y();
-      });
+      if (std::find(m_ordered.begin(), m_ordered.end(), k) == m_ordered.end()) detail::sortAlong(m_rows[k], along);
     }
   }
 
@@ -440,8 +452,9 @@ PreparedRegion prepareRegion(const RegionFrame& frame, const std::vector<Eigen::
 /// The lattice at the orientation and phase that hold the most shots. Per orientation (rows turned by an
 /// angle in the region's plane), phaseSteps^2 phases (row 0's position across, its first site's along) are
 /// ranked, and finer ones around the best few; the best exactPhases of all orientations are grown.
-Candidate searchLattice(const PreparedRegion& region, std::span<const double> angles, const SpacingGrid& placed,
-                        const DiskPattern& disk, const ShotLayoutParams& params, int exactPhases) {
+Candidate searchLattice(const PreparedRegion& region, std::span<const double> angles,
+                        const std::function<bool(const LatticeSite&)>& accepted, const ShotLayoutParams& params,
+                        int exactPhases) {
   const RegionFrame& frame = region.frame;
   const RegionRaster& raster = *region.raster;
   const std::vector<std::uint8_t>& fits = region.fits;
@@ -449,10 +462,6 @@ Candidate searchLattice(const PreparedRegion& region, std::span<const double> an
   const bool hex = params.pattern == ShotPattern::Hex;
   const double step = spot * (1.0 + params.spacingMargin);
   const double pitch = hex ? std::sqrt(3.0) / 2 * step : step;
-  const double r = 0.5 * spot;
-  auto accepted = [&](const LatticeSite& site) {
-    return siteAccepted(frame, raster, placed, site, step, r, disk, params.disksInside);
-  };
   auto lattice = [&](double angle, double phaseS, double phaseT) {
     detail::LatticeParams lp;
     lp.step = step;
@@ -666,16 +675,16 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   const double step = spot * (1.0 + params.spacingMargin);
   // The hexagonal layout also tries a chain of disks along the rim (rim_chain.hpp), filled inwards, and
   // keeps it where it holds more shots (on narrow or ragged regions such as the upper lip).
+  const PlacedNearby nearby(frame, raster, around.placed, step);
   auto accept = [&](const LatticeSite& site) {
-    return siteAccepted(frame, raster, placed, site, step, 0.5 * spot, disk, params.disksInside);
+    return !nearby.anyWithin(site, step) && diskAccepted(frame, raster, site, 0.5 * spot, disk, params.disksInside);
   };
   std::vector<std::vector<LatticeSite>> rim;
   std::size_t rimSites = 0;
   if (params.pattern == ShotPattern::Hex && params.rimChain) {
     detail::RimChainParams rp;
     rp.step = step;
-    std::vector<std::uint8_t> fits = prepared.fits;
-    rim = detail::rimChain(frame, raster, fits, accept, rp);
+    rim = detail::rimChain(frame, raster, prepared.fits, accept, rp);
     for (const std::vector<LatticeSite>& chain : rim) rimSites += chain.size();
   }
   // The lattice's rows (or the sites inside the rim's chain), the chain and the disks that still fit.
@@ -702,7 +711,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     return o;
   };
   Oriented chosen;
-  chosen.lattice = searchLattice(prepared, angles, placed, disk, params,
+  chosen.lattice = searchLattice(prepared, angles, accept, params,
                                  params.pattern == ShotPattern::Hex ? params.hexExactPhases : params.exactPhases);
   chosen.angle = chosen.lattice.angle;
   chosen = complete(std::move(chosen), false);
@@ -726,10 +735,6 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     for (std::vector<LatticeSite>& row : chosen.lattice.rows) {
       for (LatticeSite& site : row) sites.push_back(&site);
     }
-    const PlacedNearby nearby(frame, raster, around.placed, step);
-    auto accept = [&](const LatticeSite& site) {
-      return !nearby.anyWithin(site, step) && diskAccepted(frame, raster, site, 0.5 * spot, disk, params.disksInside);
-    };
     detail::RelaxationParams rp;
     rp.step = step;
     const std::vector<LatticeSite> added = detail::relaxAndInsert(frame, raster, prepared.fits, sites, accept, rp);

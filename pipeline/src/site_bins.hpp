@@ -37,6 +37,21 @@ class SiteBins {
       }
     }
   }
+  /// Some point of the bins within `reach` of (s, t) for which `hit` holds (stops at the first).
+  template <class F>
+  bool anyNear(double s, double t, double reach, F&& hit) const {
+    const int n = static_cast<int>(std::ceil(reach / m_bin));
+    const int c0 = col(s), r0 = row(t);
+    for (int r = std::max(0, r0 - n); r <= std::min(m_rows - 1, r0 + n); ++r) {
+      for (int c = std::max(0, c0 - n); c <= std::min(m_cols - 1, c0 + n); ++c) {
+        for (const int k :
+             m_bins[static_cast<std::size_t>(r) * static_cast<std::size_t>(m_cols) + static_cast<std::size_t>(c)]) {
+          if (hit(k)) return true;
+        }
+      }
+    }
+    return false;
+  }
 
  private:
   int col(double s) const { return std::clamp(static_cast<int>(std::floor((s - m_s0) / m_bin)), 0, m_cols - 1); }

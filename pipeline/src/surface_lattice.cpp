@@ -175,11 +175,9 @@ std::vector<std::pair<LatticeSite, double>> frontSites(const Surface& surface, c
   std::vector<std::pair<LatticeSite, double>> placed;
   SiteBins bins(raster, step);
   auto clear = [&](const LatticeSite& q, double within) {
-    bool ok = true;
-    bins.forEachNear(q.s, q.t, within, [&](int k) {
-      ok = ok && (placed[static_cast<std::size_t>(k)].first.x - q.x).squaredNorm() >= within * within;
+    return !bins.anyNear(q.s, q.t, within, [&](int k) {
+      return (placed[static_cast<std::size_t>(k)].first.x - q.x).squaredNorm() < within * within;
     });
-    return ok;
   };
   struct Candidate {
     double key;
@@ -236,9 +234,7 @@ std::vector<std::vector<LatticeSite>> rowsOf(std::span<const std::pair<LatticeSi
   for (const auto& [site, row] : sites) byRow[std::lround(row)].push_back(site);
   std::vector<std::vector<LatticeSite>> rows;
   for (auto& [index, row] : byRow) {
-    std::sort(row.begin(), row.end(), [&](const LatticeSite& a, const LatticeSite& b) {
-      return a.s * along.x() + a.t * along.y() < b.s * along.x() + b.t * along.y();
-    });
+    sortAlong(row, along);
     rows.push_back(std::move(row));
   }
   return rows;
@@ -310,6 +306,12 @@ std::vector<std::vector<LatticeSite>> growFront(const RegionFrame& frame, const 
   const double pitch = std::sqrt(3.0) / 2 * step;
   for (auto& [q, row] : sites) row = (q.s * across.x() + q.t * across.y()) / pitch;
   return rowsOf(sites, along);
+}
+
+void sortAlong(std::vector<LatticeSite>& row, const Eigen::Vector2d& along) {
+  std::stable_sort(row.begin(), row.end(), [&](const LatticeSite& a, const LatticeSite& b) {
+    return a.s * along.x() + a.t * along.y() < b.s * along.x() + b.t * along.y();
+  });
 }
 
 Eigen::Vector3d surfaceNormal(const RegionFrame& frame, const RegionRaster& raster, double s, double t) {

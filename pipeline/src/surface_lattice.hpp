@@ -49,6 +49,10 @@ std::vector<std::vector<LatticeSite>> growFront(const RegionFrame& frame, const 
                                                 const std::function<bool(const LatticeSite&)>& accept,
                                                 const std::function<double(const LatticeSite&)>& key);
 
+/// Puts the sites in order along `along` (a unit direction in the (s, t) plane); sites level along it keep
+/// their order.
+void sortAlong(std::vector<LatticeSite>& row, const Eigen::Vector2d& along);
+
 /// The surface's unit normal at (s, t), from the raster's height slopes (in world coordinates).
 Eigen::Vector3d surfaceNormal(const RegionFrame& frame, const RegionRaster& raster, double s, double t);
 
