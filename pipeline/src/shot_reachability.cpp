@@ -142,20 +142,18 @@ std::optional<std::vector<Choice>> turnedTogether(const RegionReach& reach, std:
 
 void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
   const RegionReach reach(params);
-  // The two shots reached before this one, and the choice for each.
-  PlannedShot* previousShot = nullptr;
-  std::optional<Choice> previous, beforePrevious;
-  std::vector<Beam> previousBeams;
-  bool previousInRow = false;  // the previous shot was on the row of the one before it
-  std::vector<RowShot> row;    // the shots reached on the current row, up to the previous one
+  // The shots reached on the current row, the last one the shot reached before this one (none yet: empty).
+  std::vector<RowShot> row;
   for (PlannedShot& shot : region.shots) {
     if (!shot.unreachable.empty()) continue;
+    const std::optional<Choice> previous = row.empty() ? std::nullopt : std::optional<Choice>(row.back().choice);
     // The beam along the normal first; the tilted ones only if it will not do.
     std::vector<Beam> beams{{shot.pose, 0.0, -1}};
     // Between rows the treatment may hop (the moves along a row are the ones to keep), and where a row
     // jumps across a gap in the region (shots farther apart than a few spots) or turns over a fold (normals
     // further apart than a few degrees of tilt could make up): no beam is tilted for such a move.
     const double rowGap = kRowGapSpots * params.layout.spotDiameter;
+    const PlannedShot* previousShot = row.empty() ? nullptr : row.back().shot;
     const bool sameRow = previousShot && previousShot->row == shot.row &&
                          (previousShot->position - shot.position).squaredNorm() <= rowGap * rowGap &&
                          previousShot->normal.dot(shot.normal) >= std::cos(kRowTurn);
@@ -165,23 +163,24 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
       choice = reach.firstFollowed(std::span(beams).subspan(1), previous, sameRow);
     }
     if (!choice && sameRow) {
-      if (previousBeams.size() == 1) reach.addTilted(*previousShot, previousBeams);
-      // Another usable tilt for the previous shot of the row, from the one before it, that lets this one
-      // follow tilted the same way (the two go round what lies between them on the same side).
-      for (std::size_t k = 1; k < previousBeams.size() && !choice; ++k) {
-        auto other = reach.followed(previousBeams[k], beforePrevious, previousInRow);
+      // Another usable tilt for the previous shot of the row (any of them, the least tilt first), from the
+      // one before it, that lets this one follow tilted the same way (the two go round what lies between
+      // them on the same side).
+      RowShot& last = row.back();
+      if (last.beams.size() == 1) reach.addTilted(*last.shot, last.beams);
+      for (std::size_t k = 1; k < last.beams.size() && !choice; ++k) {
+        auto other = reach.followed(last.beams[k], last.before, last.inRow);
         if (!other) continue;
-        if (auto next = reach.firstFollowed(beams, other, true, previousBeams[k].direction)) {
-          assign(*previousShot, *other);
-          previous = other;
-          row.back().choice = *other;
+        if (auto next = reach.firstFollowed(beams, other, true, last.beams[k].direction)) {
+          assign(*last.shot, *other);
+          last.choice = *other;
           choice = next;
         }
       }
     }
     if (!choice && sameRow) {
-      // The last few shots of the row turned the same way with it (a row crossing the wrist's axis at a
-      // slant needs the turn to start some shots before).
+      // The last few shots of the row turned the same way with it, each by the least tilt that way (a row
+      // crossing the wrist's axis at a slant needs the turn to start some shots before).
       for (std::size_t back = 2; back <= std::min<std::size_t>(kTurnBack, row.size()) && !choice; ++back) {
         if (auto turned = turnedTogether(reach, row, back, beams)) {
           for (std::size_t k = 0; k < back; ++k) {
@@ -190,18 +189,16 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
             r.choice = (*turned)[k];
             if (k + 1 < back) row[row.size() - back + k + 1].before = r.choice;
           }
-          previous = turned->at(back - 1);
-          beforePrevious = turned->at(back - 2);
-          previousBeams = row.back().beams;
           choice = turned->back();
         }
       }
     }
     std::optional<Error> why;
     if (!choice) {
-      // Reachable, but the treatment hops to it.
+      // Reachable, but the treatment hops to it (from the previous shot's choice, turned or not).
+      const std::optional<Choice> from = row.empty() ? std::nullopt : std::optional<Choice>(row.back().choice);
       for (const Beam& b : beams) {
-        auto q = reach.reach(b, previous);
+        auto q = reach.reach(b, from);
         if (q) {
           choice = Choice{b, *q};
           break;
@@ -215,13 +212,9 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
       continue;
     }
     assign(shot, *choice);
+    const std::optional<Choice> before = row.empty() ? std::nullopt : std::optional<Choice>(row.back().choice);
     if (!sameRow) row.clear();
-    row.push_back({&shot, beams, *choice, previous, sameRow});
-    beforePrevious = previous;
-    previous = choice;
-    previousShot = &shot;
-    previousBeams = std::move(beams);
-    previousInRow = sameRow;
+    row.push_back({&shot, std::move(beams), *choice, before, sameRow});
   }
   region.unreachable = region.tilted = 0;
   for (const PlannedShot& shot : region.shots) {
