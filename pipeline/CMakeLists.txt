@@ -36,6 +36,9 @@ add_library(skinlaser_pipeline
   src/rgbd_cloud.cpp
   src/surface_lattice.cpp
   src/rim_chain.cpp
+  src/shot_disk.cpp
+  src/shot_rows.cpp
+  src/lattice_search.cpp
   src/shot_layout.cpp
   src/shot_relaxation.cpp
   src/shot_plan.cpp
