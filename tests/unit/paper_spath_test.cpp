@@ -43,7 +43,9 @@ TEST(PaperSPath, PapersPatchGivesTwelveStripsHalfASpotInside) {
     EXPECT_GT(k % 2 == 0 ? dir : -dir, 0.04) << k;
     // The bins start at the outermost samples, half a sample spacing (0.125 mm) inside the patch's edge.
     const double y = strip.front().position.y();
-    if (k < 11) EXPECT_NEAR(y, 0.047 - 0.002 - 0.004 * static_cast<double>(k), 1.3e-4) << k;
+    if (k < 11) {
+      EXPECT_NEAR(y, 0.047 - 0.002 - 0.004 * static_cast<double>(k), 1.3e-4) << k;
+    }
     const auto& first = k % 2 == 0 ? strip.front() : strip.back();
     EXPECT_NEAR(first.position.x(), 0.002, 1.3e-4) << k;
     for (const PathPoint& p : strip) EXPECT_NEAR(p.normal.z(), 1.0, 1e-9);

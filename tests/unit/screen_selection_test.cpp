@@ -30,7 +30,7 @@ TEST(ScreenSelection, MatchesThePinholeProjection) {
   const Pose T_W_C = cameraAbove(0.5);
   const ScreenView view = screenViewFromCamera(k, T_W_C);
   const Pose T_C_W = T_W_C.inverse();
-  for (const Eigen::Vector3d x :
+  for (const Eigen::Vector3d& x :
        {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(-0.2, 0.13, -0.1)}) {
     const ScreenPoint s = projectToScreen(view, x);
     const Eigen::Vector2d expected = k.project(T_C_W * x);
