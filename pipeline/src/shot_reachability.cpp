@@ -144,9 +144,14 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
   const RegionReach reach(params);
   // The shots reached on the current row, the last one the shot reached before this one (none yet: empty).
   std::vector<RowShot> row;
+  // What was chosen for the shot reached before this one (as the turns below leave it).
+  auto lastChoice = [&row]() -> std::optional<Choice> {
+    if (row.empty()) return std::nullopt;
+    return row.back().choice;
+  };
   for (PlannedShot& shot : region.shots) {
     if (!shot.unreachable.empty()) continue;
-    const std::optional<Choice> previous = row.empty() ? std::nullopt : std::optional<Choice>(row.back().choice);
+    const std::optional<Choice> previous = lastChoice();
     // The beam along the normal first; the tilted ones only if it will not do.
     std::vector<Beam> beams{{shot.pose, 0.0, -1}};
     // Between rows the treatment may hop (the moves along a row are the ones to keep), and where a row
@@ -196,7 +201,7 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
     std::optional<Error> why;
     if (!choice) {
       // Reachable, but the treatment hops to it (from the previous shot's choice, turned or not).
-      const std::optional<Choice> from = row.empty() ? std::nullopt : std::optional<Choice>(row.back().choice);
+      const std::optional<Choice> from = lastChoice();
       for (const Beam& b : beams) {
         auto q = reach.reach(b, from);
         if (q) {
@@ -212,7 +217,7 @@ void reachRegionShots(RegionPlan& region, const ShotPlanParams& params) {
       continue;
     }
     assign(shot, *choice);
-    const std::optional<Choice> before = row.empty() ? std::nullopt : std::optional<Choice>(row.back().choice);
+    const std::optional<Choice> before = lastChoice();
     if (!sameRow) row.clear();
     row.push_back({&shot, std::move(beams), *choice, before, sameRow});
   }

@@ -24,19 +24,6 @@ class SiteBins {
     std::vector<int>& v = m_bins[binOf(s, t)];
     v.erase(std::find(v.begin(), v.end(), i));
   }
-  template <class F>
-  void forEachNear(double s, double t, double reach, F&& f) const {
-    const int n = static_cast<int>(std::ceil(reach / m_bin));
-    const int c0 = col(s), r0 = row(t);
-    for (int r = std::max(0, r0 - n); r <= std::min(m_rows - 1, r0 + n); ++r) {
-      for (int c = std::max(0, c0 - n); c <= std::min(m_cols - 1, c0 + n); ++c) {
-        for (const int k :
-             m_bins[static_cast<std::size_t>(r) * static_cast<std::size_t>(m_cols) + static_cast<std::size_t>(c)]) {
-          f(k);
-        }
-      }
-    }
-  }
   /// Some point of the bins within `reach` of (s, t) for which `hit` holds (stops at the first).
   template <class F>
   bool anyNear(double s, double t, double reach, F&& hit) const {
@@ -51,6 +38,14 @@ class SiteBins {
       }
     }
     return false;
+  }
+  /// Every point of the bins within `reach` of (s, t) (and some farther), passed to f.
+  template <class F>
+  void forEachNear(double s, double t, double reach, F&& f) const {
+    anyNear(s, t, reach, [&](int k) {
+      f(k);
+      return false;
+    });
   }
 
  private:
