@@ -16,7 +16,6 @@
 #include "shot_relaxation.hpp"
 #include "shot_rows.hpp"
 #include "site_bins.hpp"
-#include "spacing_grid.hpp"
 #include "surface_lattice.hpp"
 
 namespace skinlaser {
@@ -29,7 +28,6 @@ using detail::LatticeSite;
 using detail::RegionFrame;
 using detail::RegionRaster;
 using detail::RowJoiner;
-using detail::SpacingGrid;
 
 /// The region's plane: through its centroid, normal to its mean normal (the view along which the region is
 /// most nearly a height field; a least-squares plane tilts away from it on regions that wrap around the
@@ -190,11 +188,9 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   out.pointSpacing = medianSpacing(regionIndex, pos);
   out.holeRadius = std::max(params.supportTolerance, samplingHoleRadius(regionIndex, pos, nrm, out.pointSpacing));
 
-  SpacingGrid placed(spot * (1.0 + params.spacingMargin));
   for (const LayoutShot& p : around.placed) {
     if (!p.position.allFinite())
       return makeError(ErrorCode::InvalidArgument, "shot layout: a placed shot is not finite");
-    placed.insert(p.position);
   }
   const DiskPattern disk(params.rimSamples);
   const detail::PreparedRegion prepared =
@@ -250,7 +246,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
       }
       o.rimShots = rimSites;
     }
-    if (params.fillGaps) o.gapShots = detail::fillGaps(frame, raster, rows, step, 0.5 * spot, placed, disk, params);
+    if (params.fillGaps) o.gapShots = detail::fillGaps(frame, raster, rows, step, accept);
     rows.sortRows({std::cos(o.angle), std::sin(o.angle)});
     return o;
   };
@@ -300,7 +296,7 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   const double minDistance = spot * (1.0 - 1e-9);
   bool forward = true;
   for (const std::vector<LatticeSite>& row : best->lattice.rows) {
-    std::vector<LayoutShot> shots;
+    std::vector<std::pair<LayoutShot, const LatticeSite*>> shots;
     for (const LatticeSite& site : row) {
       const double kernel = params.normalRadius > 0 ? params.normalRadius : 0.5 * spot;
       const auto normal =
@@ -309,13 +305,13 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
         ++out.rejectedOffSkin;
         continue;
       }
-      shots.push_back({site.x, *normal, out.rows});
+      shots.push_back({{site.x, *normal, out.rows}, &site});
     }
     if (!forward) std::reverse(shots.begin(), shots.end());
     forward = !forward;
     std::size_t keptInRow = 0;
-    for (const LayoutShot& shot : shots) {
-      bool clear = !placed.anyWithin(shot.position, minDistance);
+    for (const auto& [shot, site] : shots) {
+      bool clear = !nearby.anyWithin(*site, minDistance);
       for (const LayoutShot& kept : out.shots) {
         if (!clear) break;
         if ((kept.position - shot.position).squaredNorm() < 1.1 * spot * spot &&

@@ -41,8 +41,8 @@ void joinInPlace(std::vector<std::vector<LatticeSite>>& rows, const LatticeSite&
 /// Disks that fit where the lattice left room (along ragged edges, at the lattice's defects): candidates on
 /// a sub-grid of the region (an eighth of a step), nearest the region's edge first, each taken if its disk
 /// lies on the region and it is at least one step from every site. Returns how many were added.
-std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, RowJoiner& rows, double step, double r,
-                     const SpacingGrid& placed, const DiskPattern& disk, const ShotLayoutParams& params) {
+std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, RowJoiner& rows, double step,
+                     const std::function<bool(const LatticeSite&)>& accept) {
   struct Spot {
     double edge, s, t;
   };
@@ -58,10 +58,7 @@ std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, RowJo
   std::size_t added = 0;
   for (const Spot& sp : spots) {
     const LatticeSite q{sp.s, sp.t, frame.toWorld(sp.s, sp.t, raster.height(sp.s, sp.t))};
-    if (rows.anyWithin(q, step * (1 - 1e-9)) || placed.anyWithin(q.x, step)) continue;
-    if (params.disksInside && !diskOnRegion(frame, raster, q.x, surfaceNormal(frame, raster, q.s, q.t), r, disk)) {
-      continue;
-    }
+    if (rows.anyWithin(q, step * (1 - 1e-9)) || !accept(q)) continue;
     rows.join(q);
     ++added;
   }

@@ -4,13 +4,11 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstddef>
+#include <functional>
 #include <vector>
 
-#include "pipeline/shot_layout.hpp"
 #include "region_raster.hpp"
-#include "shot_disk.hpp"
 #include "site_bins.hpp"
-#include "spacing_grid.hpp"
 #include "surface_lattice.hpp"
 
 namespace skinlaser::detail {
@@ -89,9 +87,10 @@ class RowJoiner {
 void joinInPlace(std::vector<std::vector<LatticeSite>>& rows, const LatticeSite& q);
 
 /// Disks that fit where the lattice left room (along ragged edges, at the lattice's defects): candidates on
-/// a sub-grid of the region (an eighth of a step), nearest the region's edge first, each taken if its disk
-/// lies on the region and it is at least one step from every site. Returns how many were added.
-std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, RowJoiner& rows, double step, double r,
-                     const SpacingGrid& placed, const DiskPattern& disk, const ShotLayoutParams& params);
+/// a sub-grid of the region (an eighth of a step), nearest the region's edge first, each taken if
+/// `accept` takes (its disk lies on the region, clear of the shots placed before) and it is at least one step
+/// from every site. Returns how many were added.
+std::size_t fillGaps(const RegionFrame& frame, const RegionRaster& raster, RowJoiner& rows, double step,
+                     const std::function<bool(const LatticeSite&)>& accept);
 
 }  // namespace skinlaser::detail

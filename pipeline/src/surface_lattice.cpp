@@ -190,8 +190,9 @@ std::vector<std::pair<LatticeSite, double>> frontSites(const Surface& surface, c
   const std::size_t maxSites = static_cast<std::size_t>((raster.sEnd() - raster.sBegin()) *
                                                         (raster.tEnd() - raster.tBegin()) / (0.5 * step * step)) +
                                seeds.size() + 16;
+  std::vector<int> near;  // the sites near the one placed (one buffer for every site)
   auto place = [&](const LatticeSite& q, double row) {
-    std::vector<int> near;
+    near.clear();
     bins.forEachNear(q.s, q.t, 1.99 * step, [&](int k) {
       if ((placed[static_cast<std::size_t>(k)].first.x - q.x).norm() < 1.99 * step) near.push_back(k);
     });
