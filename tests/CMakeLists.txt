@@ -45,6 +45,7 @@ endfunction()
 
 laser_add_test(pipeline_core_test
   SOURCES unit/ur_pose_test.cpp unit/laser_params_test.cpp unit/cloud_test.cpp unit/json_geometry_test.cpp
+          unit/text_format_test.cpp
           unit/plan_json_test.cpp
   LIBS skinlaser::pipeline LABELS unit)
 laser_add_test(mesh_test

@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <string>
+
+#include "pipeline/text_format.hpp"
 
 namespace skinlaser {
 namespace {
@@ -44,13 +45,6 @@ double nearestBranch(double q, double seed) {
   while (r > kIkRange) r -= kTwoPi;
   while (r < -kIkRange) r += kTwoPi;
   return r;
-}
-
-template <class... Args>
-std::string fmt(const char* format, Args... args) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, format, args...);
-  return buf;
 }
 
 }  // namespace
@@ -228,14 +222,15 @@ Expected<Joints> reachableSolution(const Pose& T_B_E, const Joints& seed, const 
     const double axisDistance = std::hypot(p05.x(), p05.y());
     if (axisDistance < std::abs(dh.d[3])) {
       return makeError(ErrorCode::Unreachable,
-                       fmt("out of reach: wrist point %.4f m from the base axis, closer than d4 = %.4f m", axisDistance,
-                           std::abs(dh.d[3])));
+                       formatText("out of reach: wrist point %.4f m from the base axis, closer than d4 = %.4f m",
+                                  axisDistance, std::abs(dh.d[3])));
     }
     const double reach = std::abs(dh.a[1]) + std::abs(dh.a[2]);
-    return makeError(ErrorCode::Unreachable,
-                     fmt("out of reach: no inverse-kinematics solution (wrist point %.4f m from the base origin, "
-                         "arm reach %.4f m)",
-                         p05.norm(), reach));
+    return makeError(
+        ErrorCode::Unreachable,
+        formatText("out of reach: no inverse-kinematics solution (wrist point %.4f m from the base origin, "
+                   "arm reach %.4f m)",
+                   p05.norm(), reach));
   }
   // Among the solutions, shifted by 2*pi where that brings a joint inside its limits: the nearest one (which
   // must be clear of the singularities), or with anyBranch the nearest of those that are clear.
@@ -265,24 +260,25 @@ Expected<Joints> reachableSolution(const Pose& T_B_E, const Joints& seed, const 
   }
   const std::optional<Joints> nearestInside = inside.empty() ? std::nullopt : std::optional(inside.q[0]);
   if (!nearestInside) {
-    return makeError(ErrorCode::Unreachable,
-                     fmt("joint limit: joint %d needs %.4f rad, outside [%.4f, %.4f] rad in every solution",
-                         limitJoint + 1, limitValue, limits.positionMin[limitJoint], limits.positionMax[limitJoint]));
+    return makeError(
+        ErrorCode::Unreachable,
+        formatText("joint limit: joint %d needs %.4f rad, outside [%.4f, %.4f] rad in every solution", limitJoint + 1,
+                   limitValue, limits.positionMin[limitJoint], limits.positionMax[limitJoint]));
   }
   const SingularityMeasure m = singularityDistances(*nearestInside, dh);
   const std::string where = anyBranch ? " in every solution" : "";
   if (m.wrist < margins.wrist) {
     return makeError(ErrorCode::Unreachable,
-                     fmt("wrist singularity: |sin q5| = %.4f < %.4f", m.wrist, margins.wrist) + where);
+                     formatText("wrist singularity: |sin q5| = %.4f < %.4f", m.wrist, margins.wrist) + where);
   }
   if (m.elbow < margins.elbow) {
     return makeError(ErrorCode::Unreachable,
-                     fmt("elbow singularity: |sin q3| = %.4f < %.4f", m.elbow, margins.elbow) + where);
+                     formatText("elbow singularity: |sin q3| = %.4f < %.4f", m.elbow, margins.elbow) + where);
   }
-  return makeError(
-      ErrorCode::Unreachable,
-      fmt("shoulder singularity: wrist point %.4f m from the shoulder plane < %.4f m", m.shoulder, margins.shoulder) +
-          where);
+  return makeError(ErrorCode::Unreachable,
+                   formatText("shoulder singularity: wrist point %.4f m from the shoulder plane < %.4f m", m.shoulder,
+                              margins.shoulder) +
+                       where);
 }
 
 }  // namespace

@@ -3,8 +3,8 @@
 // joint limit it would cross is a protective stop (and an Unreachable error).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
+#include "pipeline/text_format.hpp"
 #include "sim_robot_impl.hpp"
 
 namespace skinlaser::sim {
@@ -12,13 +12,6 @@ namespace {
 
 constexpr double kLookaheadMin = 0.03, kLookaheadMax = 0.2;  // URScript servoj ranges
 constexpr double kGainMin = 100, kGainMax = 2000;
-
-template <class... Args>
-std::string fmt(const char* format, Args... args) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, format, args...);
-  return buf;
-}
 
 bool finite(const Pose& T) {
   return T.matrix().allFinite();
@@ -73,8 +66,8 @@ Expected<void> SimRobot::moveJ(const Joints& target, double speed, double accele
     const JointLimits& l = s.arm.limits;
     for (int i = 0; i < 6; ++i) {
       if (target[i] < l.positionMin[i] || target[i] > l.positionMax[i]) {
-        const std::string reason = fmt("movej: joint %d target %.4f rad outside [%.4f, %.4f] rad", i + 1, target[i],
-                                       l.positionMin[i], l.positionMax[i]);
+        const std::string reason = formatText("movej: joint %d target %.4f rad outside [%.4f, %.4f] rad", i + 1,
+                                              target[i], l.positionMin[i], l.positionMax[i]);
         s.enterProtectiveStop(reason);
         return makeError(ErrorCode::Unreachable, reason);
       }
@@ -106,9 +99,10 @@ Expected<void> SimRobot::servoL(const Pose& target, double time, double lookahea
     Impl& s = *m_impl;
     if (!rotationValid(target) || !std::isfinite(time) || time < 0 || !(lookahead >= kLookaheadMin) ||
         !(lookahead <= kLookaheadMax) || !(gain >= kGainMin) || !(gain <= kGainMax)) {
-      return makeError(ErrorCode::InvalidArgument,
-                       fmt("servoj: needs a finite pose, time >= 0, lookahead in [%.2f, %.2f] s, gain in [%.0f, %.0f]",
-                           kLookaheadMin, kLookaheadMax, kGainMin, kGainMax));
+      return makeError(
+          ErrorCode::InvalidArgument,
+          formatText("servoj: needs a finite pose, time >= 0, lookahead in [%.2f, %.2f] s, gain in [%.0f, %.0f]",
+                     kLookaheadMin, kLookaheadMax, kGainMin, kGainMax));
     }
     if (const std::string why = s.motionBlocker(); !why.empty()) {
       return makeError(ErrorCode::InvalidArgument, "servoj refused: " + why);

@@ -2,8 +2,8 @@
 // and the snapshot it publishes.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
+#include "pipeline/text_format.hpp"
 #include "pipeline/ur_pose.hpp"
 #include "sim_robot_impl.hpp"
 
@@ -11,13 +11,6 @@ namespace skinlaser::sim {
 namespace {
 
 constexpr double kSliderRampRate = 1.0;  // 1/s: a slider change during motion is ramped, 1 -> 0.5 takes 0.5 s
-
-template <class... Args>
-std::string fmt(const char* format, Args... args) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, format, args...);
-  return buf;
-}
 
 }  // namespace
 
@@ -41,8 +34,8 @@ void SimRobot::Impl::step(bool catchingUp) {
   if (watchdog.armed && programRunning && t1 > watchdog.graceUntil && readerSawSilence &&
       t1 - watchdog.lastWrite > watchdog.period + 1e-9) {
     emit(ControllerEvent::Kind::Error,
-         fmt("RTDE input watchdog: %s not written for %.3f s (minimum frequency %.3g Hz); program stopped",
-             watchdog.input.c_str(), t1 - watchdog.lastWrite, 1.0 / watchdog.period));
+         formatText("RTDE input watchdog: %s not written for %.3f s (minimum frequency %.3g Hz); program stopped",
+                    watchdog.input.c_str(), t1 - watchdog.lastWrite, 1.0 / watchdog.period));
     stopProgram(RuntimeState::Stopped);
   }
   if (motion && !motion->isStop() && !motionBlocker().empty()) brake(hardDecel());
@@ -62,19 +55,19 @@ std::optional<std::string> SimRobot::Impl::checkLimits(const Joints& next, const
   const JointLimits& l = arm.limits;
   const double speedScale = motion && motion->isStop() ? 1.0 : scaling;
   for (int i = 0; i < 6; ++i) {
-    if (!std::isfinite(next[i])) return fmt("joint %d position is not finite", i + 1);
+    if (!std::isfinite(next[i])) return formatText("joint %d position is not finite", i + 1);
     if (next[i] < l.positionMin[i] - 1e-9 || next[i] > l.positionMax[i] + 1e-9) {
-      return fmt("joint %d position %.4f rad outside [%.4f, %.4f] rad", i + 1, next[i], l.positionMin[i],
-                 l.positionMax[i]);
+      return formatText("joint %d position %.4f rad outside [%.4f, %.4f] rad", i + 1, next[i], l.positionMin[i],
+                        l.positionMax[i]);
     }
     const double vLimit = l.speed[i] * speedScale * (1 + 1e-9) + 1e-9;
     if (std::abs(qdNext[i]) > vLimit) {
-      return fmt("joint %d speed %.4f rad/s above the limit %.4f rad/s", i + 1, std::abs(qdNext[i]), vLimit);
+      return formatText("joint %d speed %.4f rad/s above the limit %.4f rad/s", i + 1, std::abs(qdNext[i]), vLimit);
     }
     const double aLimit = l.acceleration[i] * (1 + 1e-6) + std::abs(scalingRate) * l.speed[i] + 1e-6;
     if (std::abs(qddNext[i]) > aLimit) {
-      return fmt("joint %d acceleration %.3f rad/s^2 above the limit %.3f rad/s^2", i + 1, std::abs(qddNext[i]),
-                 aLimit);
+      return formatText("joint %d acceleration %.3f rad/s^2 above the limit %.3f rad/s^2", i + 1, std::abs(qddNext[i]),
+                        aLimit);
     }
   }
   return std::nullopt;

@@ -2,19 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+
+#include "pipeline/text_format.hpp"
 
 namespace skinlaser::sim::detail {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-template <class... Args>
-std::string fmt(const char* format, Args... args) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, format, args...);
-  return buf;
-}
 
 class JointMove : public Motion {
  public:
@@ -122,14 +116,15 @@ std::optional<Joints> followPose(const Arm& arm, const Pose& pose, const Joints&
   const std::optional<Joints> s = arm.ik(pose, q);
   if (!s) {
     const Eigen::Vector3d p = pose.translation();
-    const std::string where = progress >= 0 ? fmt(" at %.0f%% of the path", 100 * progress) : std::string();
-    fault = fmt("%s: inverse kinematics failed%s (TCP %.4f %.4f %.4f m)", what, where.c_str(), p.x(), p.y(), p.z());
+    const std::string where = progress >= 0 ? formatText(" at %.0f%% of the path", 100 * progress) : std::string();
+    fault =
+        formatText("%s: inverse kinematics failed%s (TCP %.4f %.4f %.4f m)", what, where.c_str(), p.x(), p.y(), p.z());
     return std::nullopt;
   }
   for (int i = 0; i < 6; ++i) {
     const double step = (*s)[i] - q[i];
     if (std::abs(step) > kPi && std::abs(wrapToPi(step)) < kPi / 2) {
-      fault = fmt("%s: joint %d would pass its position limit (%.4f rad)", what, i + 1, q[i] + wrapToPi(step));
+      fault = formatText("%s: joint %d would pass its position limit (%.4f rad)", what, i + 1, q[i] + wrapToPi(step));
       return std::nullopt;
     }
   }
