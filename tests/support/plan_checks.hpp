@@ -1,7 +1,9 @@
 #pragma once
 // Checks of a shot plan against the labelled cloud it was made on.
 #include <span>
+#include <vector>
 
+#include "pipeline/coverage.hpp"
 #include "pipeline/face_regions.hpp"
 #include "pipeline/point_index.hpp"
 #include "pipeline/shot_plan.hpp"
@@ -27,6 +29,27 @@ inline std::size_t shotsCoveringOtherSkin(std::span<const SurfacePoint> points, 
     }
   }
   return n;
+}
+
+/// Phi of one region measured on another sampling of the same surface (`points`, labelled by segmenting
+/// that sampling, each point `pointArea` of surface): the planned disks of every region (they may reach over
+/// a seam) against points the planner never saw, so that the figure does not depend on the random points
+/// the layout was chosen on.
+inline double coverageOnSampling(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
+                                 FaceRegion region, double pointArea, const ShotPlan& plan, double spotDiameter) {
+  std::vector<SurfacePoint> inside;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (labels[i] == region) inside.push_back(points[i]);
+  }
+  std::vector<ShotDisk> disks;
+  for (const RegionPlan& r : plan.regions) {
+    for (const PlannedShot& s : r.shots) disks.push_back({s.position, s.normal});
+  }
+  CoverageParams cp;
+  cp.spotDiameter = spotDiameter;
+  const std::vector<double> areas(inside.size(), pointArea);
+  const auto c = evaluateCoverage(inside, disks, cp, areas);
+  return c ? c->coveredFraction : -1.0;
 }
 
 }  // namespace skinlaser::test
