@@ -62,16 +62,22 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
   // The cloud, seated at T_B_H, and the frontal view in B.
   const CellConfig config = defaultCellConfig();
   const Pose& T_B_H = config.sim.T_B_H;
+  // The mesh sampled at a density (points per m^2), seated.
+  auto seatedSampling = [&](const MeshSamplingParams& sampling) {
+    std::vector<SurfacePoint> out;
+    auto cloud = sampleMesh(*mesh, sampling);
+    if (!cloud) return out;
+    for (SurfacePoint p : cloud->points) {
+      p.x = (T_B_H * p.x.cast<double>()).cast<float>();
+      p.n = (T_B_H.linear() * p.n.cast<double>()).cast<float>();
+      out.push_back(p);
+    }
+    return out;
+  };
   MeshSamplingParams sp;
   sp.density = 1.2e6;
-  auto cloud = sampleMesh(*mesh, sp);
-  ASSERT_TRUE(cloud);
-  std::vector<SurfacePoint> points;
-  for (SurfacePoint p : cloud->points) {
-    p.x = (T_B_H * p.x.cast<double>()).cast<float>();
-    p.n = (T_B_H.linear() * p.n.cast<double>()).cast<float>();
-    points.push_back(p);
-  }
+  const std::vector<SurfacePoint> points = seatedSampling(sp);
+  ASSERT_FALSE(points.empty());
   FrontalView frontal;
   frontal.intrinsics = K;
   frontal.T_W_C = T_B_H * T_H_C;
@@ -132,14 +138,8 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
   MeshSamplingParams surface;
   surface.density = 8e6;
   surface.seed = 7;
-  auto surfaceCloud = sampleMesh(*mesh, surface);
-  ASSERT_TRUE(surfaceCloud);
-  std::vector<SurfacePoint> surfacePoints;
-  for (SurfacePoint p : surfaceCloud->points) {
-    p.x = (T_B_H * p.x.cast<double>()).cast<float>();
-    p.n = (T_B_H.linear() * p.n.cast<double>()).cast<float>();
-    surfacePoints.push_back(p);
-  }
+  const std::vector<SurfacePoint> surfacePoints = seatedSampling(surface);
+  ASSERT_FALSE(surfacePoints.empty());
   auto surfaceLabels = segmentFace(surfacePoints, face->face.landmarks, frontal);
   ASSERT_TRUE(surfaceLabels) << surfaceLabels.error().message;
   for (std::size_t i = 0; i < 7; ++i) {
@@ -185,27 +185,30 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
                                       Rgb{90, 200, 200},  Rgb{120, 200, 90}, Rgb{200, 110, 220}, Rgb{240, 220, 80}};
   Cloud dump;
   dump.hasColors = dump.hasNormals = true;
+  const Pose T_H_B = T_B_H.inverse();
   for (std::size_t i = 0; i < points.size(); ++i) {
-    SurfacePoint p = cloud->points[i];
+    SurfacePoint p = points[i];
+    p.x = (T_H_B * p.x.cast<double>()).cast<float>();
+    p.n = (T_H_B.linear() * p.n.cast<double>()).cast<float>();
     p.c = colours[static_cast<std::size_t>(segmented->labels[i])];
     dump.points.push_back(p);
   }
-  EXPECT_TRUE(writeCloud(std::string(LASER_TEST_OUT) + "/lee_perry_smith_regions.ply", dump));
+  EXPECT_TRUE(writeCloud((std::filesystem::path(LASER_TEST_OUT) / "lee_perry_smith_regions.ply").string(), dump));
   // And the hex plan's shots in the head's frame, for a look (`skinlaser snapshot --cloud
   // test-output/lee_perry_smith_regions.ply --plan test-output/lee_perry_smith_plan.json`; poses stay in B).
   ShotPlan inHead = *hex;
-  const Pose T_H_B = T_B_H.inverse();
   for (RegionPlan& r : inHead.regions) {
     for (PlannedShot& s : r.shots) {
       s.position = T_H_B * s.position;
       s.normal = T_H_B.linear() * s.normal;
     }
   }
-  EXPECT_TRUE(writePlanJson(std::string(LASER_TEST_OUT) + "/lee_perry_smith_plan.json", inHead, {}));
+  EXPECT_TRUE(
+      writePlanJson((std::filesystem::path(LASER_TEST_OUT) / "lee_perry_smith_plan.json").string(), inHead, {}));
   // The labelled cloud in B, as the plan saw it.
   Cloud segments;
   segments.hasColors = segments.hasNormals = true;
   segments.points = points;
   for (const FaceRegion label : segmented->labels) segments.labels.push_back(static_cast<std::int32_t>(label));
-  EXPECT_TRUE(writeCloud(std::string(LASER_TEST_OUT) + "/lee_perry_smith_segments.ply", segments));
+  EXPECT_TRUE(writeCloud((std::filesystem::path(LASER_TEST_OUT) / "lee_perry_smith_segments.ply").string(), segments));
 }
