@@ -130,11 +130,11 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
               << " cm2, largest gap " << h.coverage.largestGap * 1e3 << " mm\n";
   }
   // The same ratios measured on the surface: another sampling of the mesh, 6.7 times denser, that the
-  // planner never saw, segmented the same way. Counted on the planning cloud both layouts count more covered
-  // area than their disks hold, the s-path most (on this forehead its disks hold 15.4 points each, hex's
-  // 15.2, a disk at the sampling's density 15.1): the layouts are chosen on those same random points (the
-  // outline, the phase that fits most disks). On the second sampling each layout's Phi is its disks' area
-  // over the region's (forehead: hex 0.800 against 0.799, s-path 0.711 against 0.712).
+  // planner never saw, segmented the same way. On the planning cloud (about 15 points under a disk) a
+  // region's Phi is off the surface's by a few per cent either way: the cheeks, jaws and forehead by -1.1 to
+  // +2.5 %, +1.2 % on average for either layout. The forehead's s-path is the most over (+2.5 %, hex +0.7 %),
+  // which is the whole gap between its 1.106 there and 1.124 here. On this sampling each layout's forehead
+  // Phi is its disks' area over the region's (hex 0.800 against 0.799, s-path 0.711 against 0.712).
   MeshSamplingParams surface;
   surface.density = 8e6;
   surface.seed = 7;

@@ -33,8 +33,8 @@ inline std::size_t shotsCoveringOtherSkin(std::span<const SurfacePoint> points, 
 
 /// Phi of one region measured on another sampling of the same surface (`points`, labelled by segmenting
 /// that sampling, each point `pointArea` of surface): the planned disks of every region (they may reach over
-/// a seam) against points the planner never saw, so that the figure does not depend on the random points
-/// the layout was chosen on.
+/// a seam) against points the planner never saw (the figure on the planning points also carries the error
+/// of that sampling, which the layout was made on).
 inline double coverageOnSampling(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
                                  FaceRegion region, double pointArea, const ShotPlan& plan, double spotDiameter) {
   std::vector<SurfacePoint> inside;
