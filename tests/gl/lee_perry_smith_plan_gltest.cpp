@@ -142,13 +142,14 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
   ASSERT_FALSE(surfacePoints.empty());
   auto surfaceLabels = segmentFace(surfacePoints, face->face.landmarks, frontal);
   ASSERT_TRUE(surfaceLabels) << surfaceLabels.error().message;
+  const double spot = params.layout.spotDiameter;
+  const std::vector<double> hexOnSurface =
+      test::coverageOnSampling(surfacePoints, surfaceLabels->labels, 1.0 / surface.density, *hex, spot);
+  const std::vector<double> squareOnSurface =
+      test::coverageOnSampling(surfacePoints, surfaceLabels->labels, 1.0 / surface.density, *square, spot);
   for (std::size_t i = 0; i < 7; ++i) {
-    const FaceRegion r = kFaceRegions[i];
-    const double spot = params.layout.spotDiameter;
-    const double h =
-        test::coverageOnSampling(surfacePoints, surfaceLabels->labels, r, 1.0 / surface.density, *hex, spot);
-    const double s =
-        test::coverageOnSampling(surfacePoints, surfaceLabels->labels, r, 1.0 / surface.density, *square, spot);
+    const FaceRegion r = hex->regions[i].region;
+    const double h = hexOnSurface[i], s = squareOnSurface[i];
     // Measured 1.124 on the forehead (1.119 to 1.125 on four such samplings), 1.149 to 1.249 elsewhere.
     EXPECT_GE(h, (r == FaceRegion::Forehead ? 1.11 : 1.12) * s) << toString(r);
     std::cout << "Lee Perry-Smith " << toString(r) << " on the surface: hex Phi " << h << " | s-path Phi " << s

@@ -31,15 +31,18 @@ inline std::size_t shotsCoveringOtherSkin(std::span<const SurfacePoint> points, 
   return n;
 }
 
-/// Phi of one region measured on another sampling of the same surface (`points`, labelled by segmenting
-/// that sampling, each point `pointArea` of surface): the planned disks of every region (they may reach over
-/// a seam) against points the planner never saw (the figure on the planning points also carries the error
-/// of that sampling, which the layout was made on).
-inline double coverageOnSampling(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
-                                 FaceRegion region, double pointArea, const ShotPlan& plan, double spotDiameter) {
-  std::vector<SurfacePoint> inside;
+/// Phi of each of the plan's regions measured on another sampling of the same surface (`points`, labelled
+/// by segmenting that sampling, each point `pointArea` of surface): the planned disks of every region (they
+/// may reach over a seam) against points the planner never saw (the figure on the planning points also
+/// carries the error of that sampling, which the layout was made on). In the plan's region order; -1 where
+/// the region has no point on this sampling.
+inline std::vector<double> coverageOnSampling(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
+                                              double pointArea, const ShotPlan& plan, double spotDiameter) {
+  std::vector<std::vector<SurfacePoint>> inside(plan.regions.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (labels[i] == region) inside.push_back(points[i]);
+    for (std::size_t k = 0; k < plan.regions.size(); ++k) {
+      if (labels[i] == plan.regions[k].region) inside[k].push_back(points[i]);
+    }
   }
   std::vector<ShotDisk> disks;
   for (const RegionPlan& r : plan.regions) {
@@ -47,9 +50,13 @@ inline double coverageOnSampling(std::span<const SurfacePoint> points, std::span
   }
   CoverageParams cp;
   cp.spotDiameter = spotDiameter;
-  const std::vector<double> areas(inside.size(), pointArea);
-  const auto c = evaluateCoverage(inside, disks, cp, areas);
-  return c ? c->coveredFraction : -1.0;
+  std::vector<double> phi;
+  for (const std::vector<SurfacePoint>& region : inside) {
+    const std::vector<double> areas(region.size(), pointArea);
+    const auto c = evaluateCoverage(region, disks, cp, areas);
+    phi.push_back(c ? c->coveredFraction : -1.0);
+  }
+  return phi;
 }
 
 }  // namespace skinlaser::test
