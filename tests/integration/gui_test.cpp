@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
@@ -153,10 +154,22 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
   std::filesystem::remove_all(kOut);
   std::filesystem::create_directories(kOut);
   const std::string state = kOut + "/state.txt", work = kOut + "/work";
-  const int offset = 2000 + int((::getpid() * 11) % 250) * 100 + 50;
-  test::BackgroundCli gui({"gui", "--port-offset", std::to_string(offset), "--work", work, "--state-file", state},
-                          kOut + "/gui.log");
-  ASSERT_TRUE(gui.waitForOutput("gui: GLFW window", 60s)) << gui.output();
+  // The console's own cell on ports derived from this process's id, and on others where one of those is
+  // taken (as SimProcess does: they lie in the range the kernel also gives connections' local ports).
+  std::unique_ptr<test::BackgroundCli> started;
+  bool window = false;
+  for (int attempt = 0; attempt < 6 && !window; ++attempt) {
+    const int offset = 2000 + int((::getpid() * 11 + attempt * 13) % 250) * 100 + 50;
+    started.reset();
+    std::filesystem::remove(state);
+    started = std::make_unique<test::BackgroundCli>(
+        std::vector<std::string>{"gui", "--port-offset", std::to_string(offset), "--work", work, "--state-file", state},
+        kOut + "/gui.log");
+    window = started->waitForOutput("gui: GLFW window", 60s);
+    if (!window && started->output().find("Address already in use") == std::string::npos) break;
+  }
+  test::BackgroundCli& gui = *started;
+  ASSERT_TRUE(window) << gui.output();
   ASSERT_TRUE(waitForState(state, "step", "scan", 30s)) << readFile(state);
   // The status bar reads the devices of the cell: the robot over RTDE, the laser's control port, the TOF lines.
   EXPECT_TRUE(waitForState(state, "cell_robot", "connected fresh mode POWER_OFF safety NORMAL", 30s))
