@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <string>
 
 #include "pipeline/shot_to_shot_move.hpp"
@@ -64,7 +65,8 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   }
   const double spot = params.layout.spotDiameter;
   ShotPlan plan;
-  std::vector<std::vector<SurfacePoint>> insides(regions.size());
+  // Each region's points, and the points of the skin around it that are not its own (for the coverage).
+  std::vector<std::vector<SurfacePoint>> insides(regions.size()), outsides(regions.size());
   std::vector<std::optional<Expected<RegionShotLayout>>> layouts(regions.size());
   auto layoutRegion = [&](std::size_t k, std::span<const LayoutShot> placed) {
     // Nothing may leave the parallel loop below: running out of memory fails this region, not the program.
@@ -77,9 +79,12 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
       around.placed = placed;
       layouts[k] = layoutShotsWithin(pts.inside, around, params.layout);
       insides[k] = std::move(pts.inside);
+      outsides[k] = std::move(pts.bounding);
+      outsides[k].insert(outsides[k].end(), pts.shared.begin(), pts.shared.end());
     } catch (const std::exception& e) {
       layouts[k] = makeError(ErrorCode::Degenerate, std::string("layout failed: ") + e.what());
       insides[k].clear();
+      outsides[k].clear();
     }
   };
   // The order in which the regions' shots are put into the plan: at a seam, a shot nearer than a spot to
@@ -194,27 +199,37 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   }
   CoverageParams cp;
   cp.spotDiameter = spot;
-  // The regions' points are disjoint: the figures of them all add up from the regions' (the gap: the largest).
-  double area = 0, covered = 0, overlapped = 0;
-  for (std::size_t k = 0; k < plan.regions.size(); ++k) {
+  // The regions' points are disjoint: the figures of them all add up from the regions' (the gap: the
+  // largest). The regions are evaluated in parallel, the largest first.
+  std::vector<std::optional<CoverageResult>> coverage(plan.regions.size());
+  std::vector<std::size_t> bySize(plan.regions.size());
+  std::iota(bySize.begin(), bySize.end(), std::size_t{0});
+  std::stable_sort(bySize.begin(), bySize.end(),
+                   [&](std::size_t a, std::size_t b) { return insides[a].size() > insides[b].size(); });
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(bySize.size()); ++i) {
+    const std::size_t k = bySize[static_cast<std::size_t>(i)];
     const std::vector<SurfacePoint>& inside = insides[k];
     if (inside.empty()) continue;
-    std::vector<double> areas;
-    if (params.pointArea > 0) {
-      areas.assign(inside.size(), params.pointArea);
-    } else if (auto a = estimatePointAreas(inside, cp.areaNeighbors)) {
-      areas = std::move(*a);
-    } else {
-      continue;
+    try {  // nothing may leave the parallel loop: a region whose figures fail has none
+      std::vector<double> areas;
+      if (params.pointArea > 0) areas.assign(inside.size(), params.pointArea);
+      // (without a given area per point, the evaluator estimates them)
+      if (auto c = evaluateCoverage(inside, all, cp, areas, outsides[k])) coverage[k] = *c;
+    } catch (const std::exception&) {
+      coverage[k].reset();
     }
-    auto c = evaluateCoverage(inside, all, cp, areas);
-    if (!c) continue;
-    plan.regions[k].coverage = *c;
-    area += c->area;
-    covered += c->coveredFraction * c->area;
-    overlapped += c->overlapFraction * c->area;
-    plan.coverage.points += c->points;
-    plan.coverage.largestGap = std::max(plan.coverage.largestGap, c->largestGap);
+  }
+  double area = 0, covered = 0, overlapped = 0;
+  for (std::size_t k = 0; k < plan.regions.size(); ++k) {
+    if (!coverage[k]) continue;
+    const CoverageResult& c = *coverage[k];
+    plan.regions[k].coverage = c;
+    area += c.area;
+    covered += c.coveredFraction * c.area;
+    overlapped += c.overlapFraction * c.area;
+    plan.coverage.points += c.points;
+    plan.coverage.largestGap = std::max(plan.coverage.largestGap, c.largestGap);
   }
   plan.coverage.area = area;
   plan.coverage.shots = all.size();

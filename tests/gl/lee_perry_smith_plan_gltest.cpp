@@ -119,22 +119,18 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
     // surface there turns sideways out of the arm's reach, gets no shot).
     EXPECT_EQ(h.unreachable, 0u) << h.name;
     EXPECT_LT(h.coverage.overlapFraction, 1e-4) << h.name;
-    // The hexagonal layout covers at least 1.12 times what the paper's does (measured 1.13 on the left jaw
-    // to 1.31 on the upper lip), except on this forehead: 1.106 (hex 80.5 %, s-path 72.9 %). The issue asks
-    // 1.12 there too; the bound below holds what is reached on these points (on the surface, below: 1.124).
-    const double least = kFaceRegions[i] == FaceRegion::Forehead ? 1.09 : 1.12;
-    EXPECT_GE(h.coverage.coveredFraction, least * s.coverage.coveredFraction) << h.name;
+    // The hexagonal layout covers at least 1.12 times what the paper's does: measured 1.123 on the forehead
+    // (410 shots against 365), 1.155 to 1.253 elsewhere.
+    EXPECT_GE(h.coverage.coveredFraction, 1.12 * s.coverage.coveredFraction) << h.name;
     std::cout << "Lee Perry-Smith " << h.name << ": hex " << h.shots.size() << " shots Phi "
               << h.coverage.coveredFraction << " | s-path " << s.shots.size() << " Phi " << s.coverage.coveredFraction
               << " | " << h.tilted << " tilted, " << h.unreachable << " unreachable | area " << h.coverage.area * 1e4
               << " cm2, largest gap " << h.coverage.largestGap * 1e3 << " mm\n";
   }
   // The same ratios measured on the surface: another sampling of the mesh, 6.7 times denser, that the
-  // planner never saw, segmented the same way. On the planning cloud (about 15 points under a disk) a
-  // region's Phi is off the surface's by a few per cent either way: the cheeks, jaws and forehead by -1.1 to
-  // +2.5 %, +1.2 % on average for either layout. The forehead's s-path is the most over (+2.5 %, hex +0.7 %),
-  // which is the whole gap between its 1.106 there and 1.124 here. On this sampling each layout's forehead
-  // Phi is its disks' area over the region's (hex 0.800 against 0.799, s-path 0.711 against 0.712).
+  // planner never saw, segmented the same way. The disks are the same and lie inside their regions, so each
+  // ratio is about the regions' shot counts' whatever the sampling: the forehead's 1.1228 to 1.1230 on four
+  // such samplings, against 1.1234 on the planning points.
   MeshSamplingParams surface;
   surface.density = 8e6;
   surface.seed = 7;
@@ -150,8 +146,8 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
   for (std::size_t i = 0; i < 7; ++i) {
     const FaceRegion r = hex->regions[i].region;
     const double h = hexOnSurface[i], s = squareOnSurface[i];
-    // Measured 1.124 on the forehead (1.119 to 1.125 on four such samplings), 1.149 to 1.249 elsewhere.
-    EXPECT_GE(h, (r == FaceRegion::Forehead ? 1.11 : 1.12) * s) << toString(r);
+    // Measured 1.123 on the forehead, 1.148 to 1.237 elsewhere.
+    EXPECT_GE(h, 1.12 * s) << toString(r);
     std::cout << "Lee Perry-Smith " << toString(r) << " on the surface: hex Phi " << h << " | s-path Phi " << s
               << " | ratio " << h / s << "\n";
   }
@@ -159,7 +155,7 @@ TEST(LeePerrySmith, SegmentedFromADlibFrontalViewAndPlannedJointly) {
             << square->coverage.coveredFraction << "\n";
   EXPECT_LT(hex->coverage.overlapFraction, 1e-4);
   EXPECT_GT(hex->coverage.coveredFraction, 1.12 * square->coverage.coveredFraction);
-  EXPECT_GE(hex->coverage.coveredFraction, 0.75);  // measured 0.761
+  EXPECT_GE(hex->coverage.coveredFraction, 0.75);  // measured 0.768
   // Every disk inside its region: no sampled point of another region or of untreated skin on it.
   EXPECT_EQ(test::shotsCoveringOtherSkin(points, segmented->labels, *hex, 0.5 * params.layout.spotDiameter), 0u);
 

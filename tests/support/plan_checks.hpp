@@ -38,10 +38,10 @@ inline std::size_t shotsCoveringOtherSkin(std::span<const SurfacePoint> points, 
 /// the region has no point on this sampling.
 inline std::vector<double> coverageOnSampling(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
                                               double pointArea, const ShotPlan& plan, double spotDiameter) {
-  std::vector<std::vector<SurfacePoint>> inside(plan.regions.size());
+  std::vector<std::vector<SurfacePoint>> inside(plan.regions.size()), outside(plan.regions.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     for (std::size_t k = 0; k < plan.regions.size(); ++k) {
-      if (labels[i] == plan.regions[k].region) inside[k].push_back(points[i]);
+      (labels[i] == plan.regions[k].region ? inside : outside)[k].push_back(points[i]);
     }
   }
   std::vector<ShotDisk> disks;
@@ -51,9 +51,9 @@ inline std::vector<double> coverageOnSampling(std::span<const SurfacePoint> poin
   CoverageParams cp;
   cp.spotDiameter = spotDiameter;
   std::vector<double> phi;
-  for (const std::vector<SurfacePoint>& region : inside) {
-    const std::vector<double> areas(region.size(), pointArea);
-    const auto c = evaluateCoverage(region, disks, cp, areas);
+  for (std::size_t k = 0; k < inside.size(); ++k) {
+    const std::vector<double> areas(inside[k].size(), pointArea);
+    const auto c = evaluateCoverage(inside[k], disks, cp, areas, outside[k]);
     phi.push_back(c ? c->coveredFraction : -1.0);
   }
   return phi;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <random>
 
@@ -98,6 +99,59 @@ TEST(Coverage, CurvedRegionCountsItsSurfaceAreaNotItsProjection) {
   EXPECT_NEAR(c->coveredFraction * c->area, disk, 0.1 * disk);
 }
 
+TEST(Coverage, ShotsAtTheSamplingsDenseSpotsAreCreditedOnlyWithTheirDisks) {
+  // The paper's patch sampled at random, 1.2 points per mm^2 (some 15 under a disk), each point standing for
+  // its share of the area. The shots sit where the points are dense, as the s-path's kernel means do: on a
+  // 5.5 mm square lattice, each moved to the mean of the points within a radius of its site. The disks lie
+  // inside the patch and apart, so they cover exactly their own area.
+  const double side = 0.047, spot = 0.004, r = spot / 2, pitch = 0.0055;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, side);
+  const auto n = static_cast<std::size_t>(1.2e6 * side * side);
+  std::vector<SurfacePoint> region;
+  for (std::size_t i = 0; i < n; ++i) region.push_back(point(u(rng), u(rng), 0.0));
+  const std::vector<double> areas(n, side * side / static_cast<double>(n));
+  std::vector<ShotDisk> shots;
+  for (double x = r + 0.0015; x <= side - r - 0.0015; x += pitch) {
+    for (double y = r + 0.0015; y <= side - r - 0.0015; y += pitch) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      int k = 0;
+      for (const SurfacePoint& p : region) {
+        if (std::hypot(p.x.x() - x, p.x.y() - y) <= r) {
+          mean += p.x.cast<double>();
+          ++k;
+        }
+      }
+      ASSERT_GT(k, 0);
+      shots.push_back(shot(mean.x() / k, mean.y() / k));
+    }
+  }
+  for (std::size_t i = 0; i < shots.size(); ++i) {
+    const Eigen::Vector3d& c = shots[i].position;
+    ASSERT_TRUE(c.x() >= r && c.y() >= r && c.x() <= side - r && c.y() <= side - r);
+    for (std::size_t j = 0; j < i; ++j) ASSERT_GE((shots[j].position - c).norm(), spot);
+  }
+  const double truth = static_cast<double>(shots.size()) * kPi * r * r / (side * side);
+  // Counting the points inside the disks credits them with more: the setup is one that misleads it.
+  std::size_t inside = 0;
+  for (const SurfacePoint& p : region) {
+    for (const ShotDisk& s : shots) {
+      if (std::hypot(p.x.x() - s.position.x(), p.x.y() - s.position.y()) <= r) {
+        ++inside;
+        break;
+      }
+    }
+  }
+  const double counted = static_cast<double>(inside) / static_cast<double>(n);
+  EXPECT_GT(counted, 1.02 * truth);
+  auto c = evaluateCoverage(region, shots, {spot}, areas);
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_NEAR(c->coveredFraction, truth, 0.002 * truth);
+  EXPECT_EQ(c->overlapFraction, 0.0);
+  std::cout << shots.size() << " disks: covered " << c->coveredFraction << " (their area " << truth
+            << ", points inside them " << counted << ")\n";
+}
+
 TEST(Coverage, ADiskStaysOnItsSideOfAThinFeature) {
   // Two sheets 1 mm apart facing away from each other (like the two sides of a nostril's wall).
   std::vector<SurfacePoint> region;
@@ -123,6 +177,9 @@ TEST(Coverage, BadInputsAreRefusedWithAReason) {
   EXPECT_FALSE(evaluateCoverage({}, shots, {0.004}));
   EXPECT_FALSE(evaluateCoverage(patch.points, shots, {0.0}, patch.areas));
   EXPECT_FALSE(evaluateCoverage(patch.points, shots, {std::nan("")}, patch.areas));
+  CoverageParams fewSamples{0.004};
+  fewSamples.diskSamples = 4;
+  EXPECT_FALSE(evaluateCoverage(patch.points, shots, fewSamples, patch.areas));
   std::vector<SurfacePoint> noNormal = patch.points;
   noNormal[3].n = Eigen::Vector3f::Zero();
   auto e = evaluateCoverage(noNormal, shots, {0.004}, patch.areas);

@@ -135,8 +135,8 @@ TEST(ShotPlan, SevenRegionsOfTheBuiltinHeadPlannedTogether) {
   expectSoundPlan(h, *hex, "hex");
   expectSoundPlan(h, *square, "s-path");
   report(*hex, *square, "own regions");
-  // The hexagonal layout covers at least 1.12 times what the paper's does on every region (measured 1.14
-  // on the left cheek to 1.28 on the upper lip), and three quarters of the seven (measured 79.9 %).
+  // The hexagonal layout covers at least 1.12 times what the paper's does on every region (measured 1.16
+  // on the forehead to 1.41 on the upper lip), and three quarters of the seven (measured 80.1 %).
   for (std::size_t i = 0; i < 7; ++i) {
     EXPECT_GT(hex->regions[i].shots.size(), square->regions[i].shots.size());
     EXPECT_GE(hex->regions[i].coverage.coveredFraction, 1.12 * square->regions[i].coverage.coveredFraction)
