@@ -16,6 +16,7 @@
 #include "pipeline/plan_json.hpp"
 #include "pipeline/treatment_motion.hpp"
 #include "pipeline/ur_pose.hpp"
+#include "port_offsets.hpp"
 #include "run_cli.hpp"
 
 using namespace skinlaser;
@@ -101,7 +102,7 @@ TEST(Cli, DemoScansSegmentsAndPlansHeadless) {
   std::filesystem::remove_all(dir);
   RunResult r;
   for (int attempt = 0; attempt < 3; ++attempt) {  // another test's cell may hold the ports: try another offset
-    const int offset = 6000 + static_cast<int>((::getpid() + 977 * attempt) % 4000) * 5;
+    const int offset = test::PortOffsets{6000, 4000, 5, 1}.at(attempt);
     r = run("demo --headless --out " + dir + " --port-offset " + std::to_string(offset));
     if (r.output.find("cannot start the simulated cell") == std::string::npos) break;
   }
@@ -169,7 +170,7 @@ TEST(Cli, DemoRefusesACellItCannotStart) {
   // Another process holds the demo's dashboard port: the demo says so and suggests another offset.
   int offset = -1, fd = -1;
   for (int attempt = 0; attempt < 20 && offset < 0; ++attempt) {  // a port no other test holds
-    const int candidate = 16000 + static_cast<int>((::getpid() + 131 * attempt) % 3000) * 3;
+    const int candidate = test::PortOffsets{16000, 3000, 3, 1}.at(attempt);
     fd = ::socket(AF_INET, SOCK_STREAM, 0);
     ASSERT_GE(fd, 0);
     const int yes = 1;

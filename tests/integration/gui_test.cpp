@@ -20,6 +20,7 @@
 
 #include "background_cli.hpp"
 #include "pipeline/image.hpp"
+#include "port_offsets.hpp"
 
 using namespace skinlaser;
 using namespace std::chrono_literals;
@@ -155,11 +156,11 @@ TEST(GuiConsole, ScanCleanPlanDryRunAndStopUnderXvfb) {
   std::filesystem::create_directories(kOut);
   const std::string state = kOut + "/state.txt", work = kOut + "/work";
   // The console's own cell on ports derived from this process's id, and on others where one of those is
-  // taken (as SimProcess does: they lie in the range the kernel also gives connections' local ports).
+  // taken (port_offsets.hpp), between SimProcess's offsets.
   std::unique_ptr<test::BackgroundCli> started;
   bool window = false;
   for (int attempt = 0; attempt < 6 && !window; ++attempt) {
-    const int offset = 2000 + int((::getpid() * 11 + attempt * 13) % 250) * 100 + 50;
+    const int offset = test::PortOffsets{2050, 250, 100, 11}.at(attempt);
     started.reset();
     std::filesystem::remove(state);
     started = std::make_unique<test::BackgroundCli>(

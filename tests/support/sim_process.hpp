@@ -14,6 +14,8 @@
 #include <thread>
 #include <vector>
 
+#include "port_offsets.hpp"
+
 namespace skinlaser::test {
 
 class SimProcess {
@@ -22,7 +24,7 @@ class SimProcess {
   /// process id so that parallel ctest jobs do not collide, and retried if the ports are taken.
   explicit SimProcess(std::vector<std::string> extra = {}) {
     for (int attempt = 0; attempt < 6 && !m_ready; ++attempt) {
-      m_offset = 2000 + int((::getpid() * 7 + attempt * 13) % 250) * 100;
+      m_offset = PortOffsets{2000, 250, 100, 7}.at(attempt);
       launch(extra);
     }
   }
