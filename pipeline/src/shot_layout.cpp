@@ -293,7 +293,8 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   out.rimShots = best->rimShots;
 
   // S order; normals from the averaging kernel; no two disks nearer than a spot along the surface.
-  const double minDistance = spot * (1.0 - 1e-9);
+  const double minDistance = spot * (1.0 - 1e-9), nearKept = std::sqrt(1.1) * spot;
+  detail::SiteBins kept(raster, nearKept);  // the shots kept so far, by their sites
   bool forward = true;
   for (const std::vector<LatticeSite>& row : best->lattice.rows) {
     std::vector<std::pair<LayoutShot, const LatticeSite*>> shots;
@@ -311,19 +312,16 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
     forward = !forward;
     std::size_t keptInRow = 0;
     for (const auto& [shot, site] : shots) {
-      bool clear = !nearby.anyWithin(*site, minDistance);
-      for (const LayoutShot& kept : out.shots) {
-        if (!clear) break;
-        if ((kept.position - shot.position).squaredNorm() < 1.1 * spot * spot &&
-            surfaceDistance(kept.position, kept.normal, shot.position, shot.normal) < minDistance) {
-          clear = false;
-          break;
-        }
-      }
+      const bool clear = !nearby.anyWithin(*site, minDistance) && !kept.anyNear(site->s, site->t, nearKept, [&](int k) {
+        const LayoutShot& other = out.shots[static_cast<std::size_t>(k)];
+        return (other.position - shot.position).squaredNorm() < nearKept * nearKept &&
+               surfaceDistance(other.position, other.normal, shot.position, shot.normal) < minDistance;
+      });
       if (!clear) {
         ++out.rejectedSpacing;
         continue;
       }
+      kept.insert(static_cast<int>(out.shots.size()), site->s, site->t);
       out.shots.push_back(shot);
       ++keptInRow;
     }
