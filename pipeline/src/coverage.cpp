@@ -184,10 +184,10 @@ Expected<CoverageResult> evaluateCoverage(std::span<const SurfacePoint> region, 
   }
 
   // The covered area, from each disk's own samples: a sample counts when it lies over the region (a region
-  // point within its reach, facing the disk's side, and no point of the skin around nearer), by 1 / m where m disks
-  // cover it (the m disks' samples there add up to its area once), for the overlap too when m >= 2. The samples are
-  // spread evenly over the disk whatever the region's sampling, so a sparse or uneven cloud adds no bias when the shots
-  // follow its points (as the s-path's kernel means do).
+  // point within its reach, facing the disk's side, and no point of the skin around nearer), by 1 / m where
+  // m disks cover it (the m disks' samples there add up to its area once), for the overlap too when m >= 2.
+  // The samples are spread evenly over the disk whatever the region's sampling, so a sparse or uneven cloud
+  // adds no bias when the shots follow its points (as the s-path's kernel means do).
   std::vector<double> reach(region.size());
   for (std::size_t i = 0; i < region.size(); ++i) {
     reach[i] = params.regionReach * std::sqrt(std::max(0.0, pointAreas[i]) / std::numbers::pi);

@@ -7,9 +7,10 @@
 // neighbours), so a sloped or curved region counts its true area, not its projection.
 // The region's area is the sum of its points' areas. The covered (and the overlapped) area is measured on
 // the disks: each is sampled evenly in its tangent plane, and a sample counts where it lies over the
-// region's skin (nearer a region point than any other point around). Counting the region points inside the disks
-// instead would measure the sampling as much as the disks: on a scan with some 15 points under a disk, a layout whose
-// shots sit where the points are dense (the paper's kernel means) would be credited with more skin than its disks hold.
+// region's skin (nearer a region point than any other point around). Counting the region points inside
+// the disks instead would measure the sampling as much as the disks: on a scan with some 15 points under a
+// disk, a layout whose shots sit where the points are dense (the paper's kernel means) would be credited
+// with more skin than its disks hold.
 #include <Eigen/Core>
 #include <span>
 #include <vector>
@@ -53,7 +54,8 @@ struct CoverageResult {
 /// the region that are not its own (other regions, untreated skin), where known: a disk's sample nearer to
 /// one of them than to every region point lies over that skin, not the region's (without them, everything
 /// within the reach of a region point counts). Fails on an empty region, a non-finite point or normal,
-/// non-finite shots, or a spot diameter that is not positive.
+/// non-finite shots, a spot diameter that is not positive, fewer than 16 samples per disk or a reach that
+/// is not positive.
 Expected<CoverageResult> evaluateCoverage(std::span<const SurfacePoint> region, std::span<const ShotDisk> shots,
                                           const CoverageParams& params, std::span<const double> pointAreas = {},
                                           std::span<const SurfacePoint> others = {});
