@@ -152,13 +152,13 @@ Expected<CoverageResult> evaluateCoverage(std::span<const SurfacePoint> region, 
 
   // The region's area and its largest gap, from its points.
   std::vector<Eigen::Vector3d> normals(region.size());
+  for (std::size_t i = 0; i < region.size(); ++i) normals[i] = region[i].n.cast<double>().normalized();
   double area = 0, gap = 0;
 #pragma omp parallel for schedule(static) reduction(+ : area) reduction(max : gap)
   for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(region.size()); ++i) {
     const auto u = static_cast<std::size_t>(i);
     const Eigen::Vector3d& x = positions[u];
-    const Eigen::Vector3d n = region[u].n.cast<double>().normalized();
-    normals[u] = n;
+    const Eigen::Vector3d& n = normals[u];
     area += pointAreas[u];
     // Inside a disk: the nearest shot's (most often), else another's within the radius.
     const auto nearest = shotIndex.nearestPoint(x);
@@ -216,6 +216,28 @@ Expected<CoverageResult> evaluateCoverage(std::span<const SurfacePoint> region, 
   const PointIndex otherIndex(otherPositions);
   const std::vector<Eigen::Vector2d> pattern = diskPattern(params.diskSamples);
   const double sampleArea = std::numbers::pi * r * r / static_cast<double>(pattern.size());
+  // The region point whose skin a disk's sample y lies over: within its reach and facing the disk (normal
+  // m). Away from other points the first such point; near them the nearest, and none where one of them
+  // (facing the disk: one facing away lies on the far side of a thin feature) is nearer still.
+  const auto skinUnder = [&](const Eigen::Vector3d& y, const Eigen::Vector3d& m, const std::vector<Neighbor>& near,
+                             const std::vector<Neighbor>& nearOthers) -> const Neighbor* {
+    const Neighbor* owner = nullptr;
+    double best = std::numeric_limits<double>::infinity();
+    for (const Neighbor& nb : near) {
+      const double d2 = (positions[nb.index] - y).squaredNorm(), c = reach[nb.index];
+      if (d2 < best && d2 <= c * c && normals[nb.index].dot(m) > 0) {
+        if (nearOthers.empty()) return &nb;
+        best = d2;
+        owner = &nb;
+      }
+    }
+    for (const Neighbor& nb : nearOthers) {
+      if (owner && otherNormals[nb.index].dot(m) >= 0 && (otherPositions[nb.index] - y).squaredNorm() < best) {
+        return nullptr;
+      }
+    }
+    return owner;
+  };
   double covered = 0, overlapped = 0;
 #pragma omp parallel for schedule(dynamic, 16) reduction(+ : covered, overlapped)
   for (std::ptrdiff_t jj = 0; jj < static_cast<std::ptrdiff_t>(shots.size()); ++jj) {
@@ -237,32 +259,7 @@ Expected<CoverageResult> evaluateCoverage(std::span<const SurfacePoint> region, 
     double once = 0, twice = 0;
     for (const Eigen::Vector2d& d : pattern) {
       const Eigen::Vector3d y = s.position + r * (d.x() * u + d.y() * v);
-      const Neighbor* owner = nullptr;
-      if (nearOthers.empty()) {
-        for (const Neighbor& nb : near) {
-          const double c = reach[nb.index];
-          if ((positions[nb.index] - y).squaredNorm() <= c * c && normals[nb.index].dot(m) > 0) {
-            owner = &nb;
-            break;
-          }
-        }
-      } else {
-        double best = std::numeric_limits<double>::infinity();
-        for (const Neighbor& nb : near) {
-          const double d2 = (positions[nb.index] - y).squaredNorm(), c = reach[nb.index];
-          if (d2 < best && d2 <= c * c && normals[nb.index].dot(m) > 0) {
-            best = d2;
-            owner = &nb;
-          }
-        }
-        for (const Neighbor& nb : nearOthers) {
-          // (one that faces away from the disk lies on the far side of a thin feature: it does not count)
-          if (owner && otherNormals[nb.index].dot(m) >= 0 && (otherPositions[nb.index] - y).squaredNorm() < best) {
-            owner = nullptr;
-            break;
-          }
-        }
-      }
+      const Neighbor* owner = skinUnder(y, m, near, nearOthers);
       if (!owner) continue;
       // The sample on the owner's tangent plane, along the disk's normal.
       const Eigen::Vector3d& np = normals[owner->index];

@@ -1,5 +1,6 @@
 #pragma once
 // Checks of a shot plan against the labelled cloud it was made on.
+#include <Eigen/Geometry>
 #include <span>
 #include <vector>
 
@@ -38,10 +39,24 @@ inline std::size_t shotsCoveringOtherSkin(std::span<const SurfacePoint> points, 
 /// the region has no point on this sampling.
 inline std::vector<double> coverageOnSampling(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
                                               double pointArea, const ShotPlan& plan, double spotDiameter) {
+  // Each region's points, and the others within a spot and a centimetre of its box (the evaluator looks no
+  // farther than its disks' reach).
   std::vector<std::vector<SurfacePoint>> inside(plan.regions.size()), outside(plan.regions.size());
+  std::vector<Eigen::AlignedBox3f> box(plan.regions.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     for (std::size_t k = 0; k < plan.regions.size(); ++k) {
-      (labels[i] == plan.regions[k].region ? inside : outside)[k].push_back(points[i]);
+      if (labels[i] != plan.regions[k].region) continue;
+      inside[k].push_back(points[i]);
+      box[k].extend(points[i].x);
+    }
+  }
+  const Eigen::Vector3f margin = Eigen::Vector3f::Constant(static_cast<float>(spotDiameter + 0.01));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for (std::size_t k = 0; k < plan.regions.size(); ++k) {
+      if (labels[i] == plan.regions[k].region || box[k].isEmpty()) continue;
+      if (Eigen::AlignedBox3f(box[k].min() - margin, box[k].max() + margin).contains(points[i].x)) {
+        outside[k].push_back(points[i]);
+      }
     }
   }
   std::vector<ShotDisk> disks;
