@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -19,26 +20,59 @@ namespace {
 /// A region's points and what lies around it: the points of the other selected regions are shared (a
 /// disk may reach over them) when disks cross seams, bounding otherwise, like every unselected point. Only
 /// the points within `reach` of the region's box are kept around it (farther ones are farther than that
-/// from every point of the region).
+/// from every point of the region). Each keeps the cloud's order.
 struct RegionPoints {
   std::vector<SurfacePoint> inside, bounding, shared;
 };
 
-RegionPoints splitAround(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
-                         std::span<const FaceRegion> regions, FaceRegion region, bool disksCrossSeams, double reach) {
-  RegionPoints out;
-  Eigen::AlignedBox3f box;
+/// Which points lie near each selected region: bit k of a point's mask is set when it lies within the
+/// reach of region k's box (of its finite points), found in one pass over the cloud. (At most 64 regions:
+/// there are nine labels.)
+struct CloudForSplit {
+  std::vector<std::uint64_t> near;
+  std::vector<bool> boxEmpty;
+  std::array<bool, 256> selected{};  ///< per label value (labels are bytes)
+};
+
+CloudForSplit prepareSplit(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
+                           std::span<const FaceRegion> regions, double reach) {
+  CloudForSplit out;
+  std::array<Eigen::AlignedBox3f, 256> byLabel;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (labels[i] != region) continue;
-    out.inside.push_back(points[i]);
-    if (points[i].x.allFinite()) box.extend(points[i].x);
+    if (points[i].x.allFinite()) byLabel[static_cast<std::size_t>(labels[i])].extend(points[i].x);
   }
-  if (box.isEmpty()) return out;
+  std::vector<Eigen::AlignedBox3f> boxes;
+  Eigen::AlignedBox3f all;
   const auto margin = Eigen::Vector3f::Constant(static_cast<float>(reach));
-  box = Eigen::AlignedBox3f(box.min() - margin, box.max() + margin);
+  for (const FaceRegion r : regions) {
+    out.selected[static_cast<std::size_t>(r)] = true;
+    const Eigen::AlignedBox3f& b = byLabel[static_cast<std::size_t>(r)];
+    out.boxEmpty.push_back(b.isEmpty());
+    boxes.push_back(b.isEmpty() ? b : Eigen::AlignedBox3f(b.min() - margin, b.max() + margin));
+    all.extend(boxes.back());
+  }
+  out.near.assign(points.size(), 0);
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (labels[i] == region || !box.contains(points[i].x)) continue;
-    if (disksCrossSeams && std::find(regions.begin(), regions.end(), labels[i]) != regions.end()) {
+    const Eigen::Vector3f& x = points[i].x;
+    if (!all.contains(x)) continue;
+    std::uint64_t bits = 0;
+    for (std::size_t k = 0; k < boxes.size(); ++k) bits |= static_cast<std::uint64_t>(boxes[k].contains(x)) << k;
+    out.near[i] = bits;
+  }
+  return out;
+}
+
+RegionPoints splitAround(std::span<const SurfacePoint> points, std::span<const FaceRegion> labels,
+                         const CloudForSplit& cloud, std::size_t k, FaceRegion region, bool disksCrossSeams) {
+  RegionPoints out;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (labels[i] == region) out.inside.push_back(points[i]);
+  }
+  if (cloud.boxEmpty[k]) return out;
+  const std::uint64_t bit = std::uint64_t{1} << k;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!(cloud.near[i] & bit) || labels[i] == region) continue;
+    if (disksCrossSeams && cloud.selected[static_cast<std::size_t>(labels[i])]) {
       out.shared.push_back(points[i]);
     } else {
       out.bounding.push_back(points[i]);
@@ -64,6 +98,9 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
       return makeError(ErrorCode::InvalidArgument, "shot plan: " + valid.error().message);
   }
   const double spot = params.layout.spotDiameter;
+  if (regions.size() > 64) return makeError(ErrorCode::InvalidArgument, "shot plan: more than 64 regions selected");
+  // The layout looks at the points within two and a half spots of the region (shot_layout.hpp).
+  const CloudForSplit cloud = prepareSplit(points, labels, regions, 2.5 * spot);
   ShotPlan plan;
   // Each region's points, and the points of the skin around it that are not its own (for the coverage).
   std::vector<std::vector<SurfacePoint>> insides(regions.size()), outsides(regions.size());
@@ -71,8 +108,7 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   auto layoutRegion = [&](std::size_t k, std::span<const LayoutShot> placed) {
     // Nothing may leave the parallel loop below: running out of memory fails this region, not the program.
     try {
-      // The layout looks at the points within two spots of the region (shot_layout.hpp).
-      RegionPoints pts = splitAround(points, labels, regions, regions[k], params.disksCrossSeams, 2.5 * spot);
+      RegionPoints pts = splitAround(points, labels, cloud, k, regions[k], params.disksCrossSeams);
       RegionSurroundings around;
       around.bounding = pts.bounding;
       around.shared = pts.shared;
