@@ -297,7 +297,8 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
   detail::SiteBins kept(raster, nearKept);  // the shots kept so far, by their sites
   bool forward = true;
   for (const std::vector<LatticeSite>& row : best->lattice.rows) {
-    std::vector<std::pair<LayoutShot, const LatticeSite*>> shots;
+    // The row's sites on the skin with their normals (a shot at each: position the site's).
+    std::vector<std::pair<const LatticeSite*, Eigen::Vector3d>> onSkin;
     for (const LatticeSite& site : row) {
       const double kernel = params.normalRadius > 0 ? params.normalRadius : 0.5 * spot;
       const auto normal =
@@ -306,23 +307,23 @@ Expected<RegionShotLayout> layoutShotsWithin(std::span<const SurfacePoint> regio
         ++out.rejectedOffSkin;
         continue;
       }
-      shots.push_back({{site.x, *normal, out.rows}, &site});
+      onSkin.emplace_back(&site, *normal);
     }
-    if (!forward) std::reverse(shots.begin(), shots.end());
+    if (!forward) std::reverse(onSkin.begin(), onSkin.end());
     forward = !forward;
     std::size_t keptInRow = 0;
-    for (const auto& [shot, site] : shots) {
+    for (const auto& [site, normal] : onSkin) {
       const bool clear = !nearby.anyWithin(*site, minDistance) && !kept.anyNear(site->s, site->t, nearKept, [&](int k) {
         const LayoutShot& other = out.shots[static_cast<std::size_t>(k)];
-        return (other.position - shot.position).squaredNorm() < nearKept * nearKept &&
-               surfaceDistance(other.position, other.normal, shot.position, shot.normal) < minDistance;
+        return (other.position - site->x).squaredNorm() < nearKept * nearKept &&
+               surfaceDistance(other.position, other.normal, site->x, normal) < minDistance;
       });
       if (!clear) {
         ++out.rejectedSpacing;
         continue;
       }
       kept.insert(static_cast<int>(out.shots.size()), site->s, site->t);
-      out.shots.push_back(shot);
+      out.shots.push_back({site->x, normal, out.rows});
       ++keptInRow;
     }
     if (keptInRow > 0) ++out.rows;
