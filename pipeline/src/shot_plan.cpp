@@ -99,7 +99,8 @@ Expected<ShotPlan> planShots(std::span<const SurfacePoint> points, std::span<con
   }
   const double spot = params.layout.spotDiameter;
   if (regions.size() > 64) return makeError(ErrorCode::InvalidArgument, "shot plan: more than 64 regions selected");
-  // The layout looks at the points within two and a half spots of the region (shot_layout.hpp).
+  // Around each region, the points within two and a half spots of its box (the layout keeps those within two
+  // spots of the region in its own frame, prepareRegion).
   const CloudForSplit cloud = prepareSplit(points, labels, regions, 2.5 * spot);
   ShotPlan plan;
   // Each region's points, and the points of the skin around it that are not its own (for the coverage).

@@ -136,3 +136,42 @@ TEST(ShotPlan, AbsurdMotionParametersForTheMoveChecksAreRefused) {
   params.checkReachability = false;
   EXPECT_TRUE(planShots(skin.points, labels, regions, params));
 }
+
+TEST(ShotPlan, PointsOfAnUnknownLabelBoundTheRegionsAndAnEmptyRegionFailsAlone) {
+  ShotPlanParams params = wristParams();
+  params.checkReachability = false;
+  const Cylinder skin = skinAcrossTheWristAxis(params.tool.T_E_L);
+  // A strip along one side of the skin carries a label byte that names no region (a corrupt file's): it is
+  // skin around the region, which no disk may cover.
+  const FaceRegion unknown = static_cast<FaceRegion>(200);
+  const Eigen::Vector3d axis = (forwardKinematics(kSingular) * params.tool.T_E_L).linear().col(0);
+  Eigen::Vector3d middle = Eigen::Vector3d::Zero();  // on the skin's middle line, along the axis
+  for (const SurfacePoint& p : skin.points) middle += p.x.cast<double>();
+  middle /= static_cast<double>(skin.points.size());
+  std::vector<FaceRegion> labels;
+  std::vector<Eigen::Vector3d> strip;
+  for (const SurfacePoint& p : skin.points) {
+    const bool inStrip = (p.x.cast<double>() - middle).dot(axis) > 0.003;
+    labels.push_back(inStrip ? unknown : FaceRegion::LeftCheek);
+    if (inStrip) strip.push_back(p.x.cast<double>());
+  }
+  ASSERT_FALSE(strip.empty());
+  // The nose has no point at all: its plan fails, the cheek's goes ahead.
+  const std::vector<FaceRegion> regions{FaceRegion::LeftCheek, FaceRegion::Nose};
+  auto plan = planShots(skin.points, labels, regions, params);
+  ASSERT_TRUE(plan) << plan.error().message;
+  ASSERT_EQ(plan->regions.size(), 2u);
+  const RegionPlan& cheek = plan->regions[0];
+  EXPECT_FALSE(cheek.error) << cheek.error->message;
+  EXPECT_GT(cheek.shots.size(), 10u);
+  EXPECT_TRUE(plan->regions[1].error);
+  const double r = 0.5 * params.layout.spotDiameter;
+  for (const PlannedShot& shot : cheek.shots) {
+    for (const Eigen::Vector3d& x : strip) EXPECT_GE((x - shot.position).norm(), r * (1 - 1e-6));
+  }
+  // More regions than labels can name are refused up front.
+  const std::vector<FaceRegion> many(65, FaceRegion::LeftCheek);
+  auto refused = planShots(skin.points, labels, many, params);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::InvalidArgument);
+}
