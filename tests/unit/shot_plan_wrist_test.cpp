@@ -137,12 +137,12 @@ TEST(ShotPlan, AbsurdMotionParametersForTheMoveChecksAreRefused) {
   EXPECT_TRUE(planShots(skin.points, labels, regions, params));
 }
 
-TEST(ShotPlan, PointsOfAnUnknownLabelBoundTheRegionsAndAnEmptyRegionFailsAlone) {
+TEST(ShotPlan, PointsOfAnUnknownLabelStayUncoveredAndAnEmptyRegionFailsAlone) {
   ShotPlanParams params = wristParams();
   params.checkReachability = false;
   const Cylinder skin = skinAcrossTheWristAxis(params.tool.T_E_L);
-  // A strip along one side of the skin carries a label byte that names no region (a corrupt file's): it is
-  // skin around the region, which no disk may cover.
+  // A strip along one side of the skin carries a label byte that names no region (a corrupt file's): the
+  // plan goes ahead, and no disk covers that skin.
   const FaceRegion unknown = static_cast<FaceRegion>(200);
   const Eigen::Vector3d axis = (forwardKinematics(kSingular) * params.tool.T_E_L).linear().col(0);
   Eigen::Vector3d middle = Eigen::Vector3d::Zero();  // on the skin's middle line, along the axis
