@@ -41,7 +41,6 @@ class Relaxer {
         m_sites(std::move(sites)),
         m_accept(accept),
         m_params(params),
-        m_overlap(params.step * (1 - 1e-9)),
         m_hash(raster, params.step),
         m_movable(m_sites.size(), 0) {
     for (std::size_t i = 0; i < m_sites.size(); ++i) m_hash.insert(static_cast<int>(i), m_sites[i].s, m_sites[i].t);
@@ -51,11 +50,9 @@ class Relaxer {
 
   /// m, distance from q to its nearest site, capped at one step.
   double clearance(const LatticeSite& q) const {
-    // (the square root is monotonic: that of the least square is the least distance)
-    double best2 = std::numeric_limits<double>::infinity();
-    m_hash.forEachNear(q.s, q.t, m_params.step,
-                       [&](int k) { best2 = std::min(best2, (m_sites[k].x - q.x).squaredNorm()); });
-    return std::min(m_params.step, std::sqrt(best2));
+    double best = m_params.step;
+    m_hash.forEachNear(q.s, q.t, m_params.step, [&](int k) { best = std::min(best, (m_sites[k].x - q.x).norm()); });
+    return best;
   }
 
   /// The (s, t) box of the sites the last successful insertRelaxed moved (before and after) and put.
@@ -86,7 +83,6 @@ class Relaxer {
     std::vector<int> group;
     const double reach = m_params.neighbourhood * m_params.step;
     m_hash.forEachNear(q.s, q.t, reach, [&](int k) {
-      if (surelyFarther(m_sites[k].x, q.x, reach)) return;
       if ((m_sites[k].x - q.x).norm() <= reach) group.push_back(k);
     });
     std::sort(group.begin(), group.end(), [&](int a, int b) {
@@ -131,10 +127,7 @@ class Relaxer {
       if (settled) continue;
       bool stillOverlaps = false;
       m_hash.forEachNear(m_sites[k].s, m_sites[k].t, m_params.step, [&](int j) {
-        if (j == k || surelyFarther(m_sites[j].x, m_sites[k].x, m_overlap) ||
-            (m_sites[j].x - m_sites[k].x).norm() >= m_overlap) {
-          return;
-        }
+        if (j == k || (m_sites[j].x - m_sites[k].x).norm() >= m_params.step * (1 - 1e-9)) return;
         stillOverlaps = true;
         if (!m_movable[j] && (m_sites[j].x - q.x).norm() <= farthest) {
           group.push_back(j);
@@ -174,12 +167,6 @@ class Relaxer {
   }
 
  private:
-  /// a and b are farther apart than d, told without a square root (most sites of the bins searched are:
-  /// the exact test decides the rest).
-  static bool surelyFarther(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double d) {
-    return (a - b).squaredNorm() > d * d * (1 + 1e-6);
-  }
-
   /// The push (3D) that would take site k clear of the sites nearer than a step: half the overlap with a
   /// movable one, the whole overlap with one that stays put.
   Eigen::Vector3d overlapPush(int k) const {
@@ -187,10 +174,10 @@ class Relaxer {
     Eigen::Vector3d push = Eigen::Vector3d::Zero();
     const LatticeSite& q = m_sites[k];
     m_hash.forEachNear(q.s, q.t, step, [&](int j) {
-      if (j == k || surelyFarther(q.x, m_sites[j].x, m_overlap)) return;
+      if (j == k) return;
       const Eigen::Vector3d d = q.x - m_sites[j].x;
       const double dist = d.norm();
-      if (dist >= m_overlap) return;
+      if (dist >= step * (1 - 1e-9)) return;
       const Eigen::Vector3d dir = dist > 1e-12 ? Eigen::Vector3d(d / dist) : m_frame.a;
       push += (m_movable[j] ? 0.5 * m_params.overRelaxation : 1.0) * (step * (1 + m_params.overshoot) - dist) * dir;
     });
@@ -239,7 +226,6 @@ class Relaxer {
   std::vector<LatticeSite> m_sites;
   const std::function<bool(const LatticeSite&)>& m_accept;
   RelaxationParams m_params;
-  double m_overlap;  ///< m, sites nearer than this overlap
   SiteBins m_hash;
   std::vector<std::uint8_t> m_movable;
   Box m_changed;
